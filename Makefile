@@ -1,0 +1,54 @@
+# toon3d — the README's commands. Everything runs inside .venv, built from
+# constraints.txt (exact versions), so a fresh machine needs only python3.
+
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+# Headless rendering: VTK through EGL (no X server), pyvista as static PNGs.
+export VTK_DEFAULT_OPENGL_WINDOW := vtkEGLRenderWindow
+export MPLBACKEND := Agg
+export JAX_PLATFORMS := cpu
+
+.PHONY: book test lab bench binder-check lock exercises clean
+
+$(STAMP): pyproject.toml constraints.txt
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -c constraints.txt hatchling editables
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-build-isolation -c constraints.txt -e '.[dev]'
+	touch $(STAMP)
+
+## make book: execute every ready chapter and write the HTML book to _build/html/
+book: $(STAMP)
+	TOON3D_STATIC=1 $(BIN)/toon3d book build --out _build/html
+
+## make test: the whole suite (what CI runs)
+test: $(STAMP)
+	TOON3D_STATIC=1 $(BIN)/python -m pytest -n 2 --dist loadgroup
+
+## make lab: JupyterLab on the chapters, interactive 3D views
+lab: $(STAMP)
+	env -u TOON3D_STATIC -u VTK_DEFAULT_OPENGL_WINDOW -u MPLBACKEND $(BIN)/jupyter lab chapters/
+
+## make bench: the benchmarks, each printing its ratio against its peer
+bench: $(STAMP)
+	$(BIN)/python -m benchmarks
+
+## make exercises: regenerate exercises/ from solutions/
+exercises: $(STAMP)
+	$(BIN)/toon3d exercises build
+
+## make binder-check: a fresh venv from binder/ alone, executing the ready notebooks
+binder-check:
+	rm -rf .venv-binder
+	$(PYTHON) -m venv .venv-binder
+	.venv-binder/bin/python -m pip install --quiet --disable-pip-version-check -r binder/requirements.txt
+	PATH="$(CURDIR)/.venv-binder/bin:$$PATH" sh binder/postBuild
+	TOON3D_STATIC=1 .venv-binder/bin/toon3d book execute
+
+## make lock: rewrite binder/requirements.txt from constraints.txt
+lock: $(STAMP)
+	$(BIN)/python tools/lock.py
+
+clean:
+	rm -rf _build .pytest_cache .hypothesis
