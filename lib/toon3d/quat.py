@@ -288,3 +288,99 @@ def slerp(q0, q1, t):
 
     out = ratio(1.0 - t)[..., None] * q0 + ratio(t)[..., None] * q1
     return normalize(out)
+
+
+# --- Chapter 8: interpolating orientations (additive; owned by chapter 8) ---
+
+
+def exp(v):
+    """The quaternion exponential of the pure quaternion ``[0, v]``:
+    ``[cos |v|, sin |v| v / |v|]``, smooth at ``v = 0``. ``v`` is ``(..., 3)``.
+
+    ``exp(v)`` turns by ``2 |v|`` radians, so ``exp(r / 2) == from_rotation_vector(r)``.
+    Book: ch. 8 (squad); Shoemake 1987.
+    """
+    v = trailing(v, (3,), "v")
+    return from_rotation_vector(2.0 * v)
+
+
+def log(q):
+    """The quaternion logarithm of a unit ``q``, as the vector part ``(..., 3)``
+    of the pure quaternion ``[0, angle / 2 * axis]``; the inverse of :func:`exp`
+    for the representative with ``w >= 0`` (``q`` and ``-q`` give the same log)."""
+    return 0.5 * to_rotation_vector(q)
+
+
+def align_hemisphere(quats, axis=0):
+    """Flip signs along ``axis`` so that consecutive quaternions have a
+    non-negative dot product: the same rotations, and every neighbour pair now
+    interpolates the short way. Runs as a scan, so it is jittable.
+
+    Args:
+      quats: ``(..., N, ..., 4)`` with the sequence along ``axis``.
+    """
+    import jax
+
+    q = _q(quats, "quats")
+    q = jnp.moveaxis(q, axis, 0)
+
+    def step(prev, cur):
+        cur = jnp.where(jnp.sum(prev * cur, axis=-1, keepdims=True) < 0, -cur, cur)
+        return cur, cur
+
+    _, rest = jax.lax.scan(step, q[0], q[1:])
+    return jnp.moveaxis(jnp.concatenate([q[:1], rest], axis=0), 0, axis)
+
+
+def _slerp_direct(q0, q1, t):
+    """Slerp without the shortest-path flip (squad's inner slerps must not flip,
+    or the curve jumps where the control quaternions change hemisphere)."""
+    theta = 2.0 * jnp.arctan2(safe_norm(q1 - q0), safe_norm(q1 + q0))
+    theta2 = theta * theta
+    small = _small(theta2, q0.dtype)
+    safe_sin = jnp.sin(jnp.where(small, 1.0, theta))
+
+    def ratio(k):
+        return jnp.where(small, k * (1.0 + (1.0 - k * k) * theta2 / 6.0),
+                         jnp.sin(k * theta) / safe_sin)
+
+    return normalize(ratio(1.0 - t)[..., None] * q0 + ratio(t)[..., None] * q1)
+
+
+def squad_control(q_prev, q, q_next):
+    """The inner control quaternion ``s_i`` of squad at key ``q_i``:
+    ``s_i = q_i exp(-(log(q_i^-1 q_{i+1}) + log(q_i^-1 q_{i-1})) / 4)``.
+
+    With it, consecutive squad segments meet with a continuous angular
+    velocity (Shoemake 1987; Eberly, "Quaternion algebra and calculus").
+    Neighbours are first moved into ``q``'s hemisphere.
+    """
+    q_prev, q, q_next = broadcast_batch((normalize(_q(q_prev, "q_prev")), 1),
+                                        (normalize(_q(q, "q")), 1),
+                                        (normalize(_q(q_next, "q_next")), 1))
+    q_prev = jnp.where(jnp.sum(q_prev * q, -1, keepdims=True) < 0, -q_prev, q_prev)
+    q_next = jnp.where(jnp.sum(q_next * q, -1, keepdims=True) < 0, -q_next, q_next)
+    inv = conjugate(q)
+    tangent = log(multiply(inv, q_next)) + log(multiply(inv, q_prev))
+    return multiply(q, exp(-0.25 * tangent))
+
+
+def squad(q0, q1, s0, s1, t):
+    """Spherical quadrangle interpolation between keys ``q0`` and ``q1`` with
+    control quaternions ``s0``, ``s1`` (from :func:`squad_control`):
+    ``slerp(slerp(q0, q1, t), slerp(s0, s1, t), 2 t (1 - t))``.
+
+    ``q1`` is taken on ``q0``'s side (and ``s0``, ``s1`` with it), so the
+    segment turns the short way; the inner slerps then do not flip.
+    Book: ch. 8. Args: ``(..., 4)`` each, ``t`` ``(...)``. Returns ``(..., 4)``.
+    """
+    q0, q1 = normalize(_q(q0, "q0")), normalize(_q(q1, "q1"))
+    s0, s1 = normalize(_q(s0, "s0")), normalize(_q(s1, "s1"))
+    t = as_float(t, "t")
+    q0, q1, s0, s1, t = broadcast_batch((q0, 1), (q1, 1), (s0, 1), (s1, 1), (t, 0))
+    q1 = jnp.where(jnp.sum(q0 * q1, -1, keepdims=True) < 0, -q1, q1)
+    s0 = jnp.where(jnp.sum(q0 * s0, -1, keepdims=True) < 0, -s0, s0)
+    s1 = jnp.where(jnp.sum(q1 * s1, -1, keepdims=True) < 0, -s1, s1)
+    outer = _slerp_direct(q0, q1, t)
+    inner = _slerp_direct(s0, s1, t)
+    return _slerp_direct(outer, inner, 2.0 * t * (1.0 - t))

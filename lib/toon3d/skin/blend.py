@@ -1,0 +1,136 @@
+"""Moving a mesh's points with its control objects: linear-blend and
+dual-quaternion skinning.
+
+Book: ch. 7, "control objects with shared points" (pp. 124-144). A point
+owned by one control object moves rigidly with it; a point shared by two
+neighbours is moved by both and the results are blended. Giving every point
+a few ``(joint, weight)`` influences with weights summing to one generalises
+this to **linear-blend skinning** (LBS):
+
+    v' = sum_k w_k S_{j_k} v                                 (7.3)
+
+with ``S_j`` the skinning matrices of :mod:`toon3d.skin.skeleton`. LBS
+averages matrices, and an average of rotations is not a rotation: a joint
+twisted by 180 degrees collapses its points onto the axis (the
+*candy-wrapper* artefact). **Dual-quaternion skinning** (Kavan, Collins,
+Zara, O'Sullivan 2007) blends unit dual quaternions instead and normalises,
+so the blend is always rigid and the volume is kept.
+
+Layer 1, :func:`skin_vertex`, is one point in plain loops, as a student
+writes it; layer 2, :func:`linear_blend_skin`, is every point at once
+(jit, vmap and grad through it).
+"""
+
+from __future__ import annotations
+
+import jax.numpy as jnp
+
+from toon3d import quat
+from toon3d._checks import as_float, trailing
+
+
+def _influences(joints, weights):
+    joints = jnp.asarray(joints)
+    if not jnp.issubdtype(joints.dtype, jnp.integer):
+        raise TypeError(f"joints must be integer joint indices; got dtype {joints.dtype}")
+    weights = as_float(weights, "weights")
+    if joints.shape != weights.shape:
+        raise ValueError(f"joints and weights must have the same shape (V, K); "
+                         f"got {joints.shape} and {weights.shape}")
+    return joints, weights
+
+
+def skin_vertex(point, joints, weights, skin_matrices):
+    """Skin one point (7.3) the book's way: move it with each of its control
+    objects and blend the results by weight.
+
+    Args:
+      point: ``(3,)`` bind-pose position.
+      joints: ``K`` joint indices. weights: ``K`` weights (they should sum to 1).
+      skin_matrices: ``(J, 4, 4)``.
+    Returns:
+      ``(3,)``.
+    """
+    point = trailing(point, (3,), "point")
+    m = trailing(skin_matrices, (4, 4), "skin_matrices")
+    out = jnp.zeros(3, dtype=jnp.result_type(point.dtype, m.dtype))
+    for j, w in zip(list(joints), list(weights)):
+        moved = m[j, :3, :3] @ point + m[j, :3, 3]
+        out = out + w * moved
+    return out
+
+
+def blend_matrices(joints, weights, skin_matrices):
+    """The per-point blended ``3x4`` matrix ``sum_k w_k S_{j_k}[:3]``,
+    ``(V, 3, 4)``."""
+    joints, weights = _influences(joints, weights)
+    m = trailing(skin_matrices, (4, 4), "skin_matrices")[..., :3, :]
+    return jnp.einsum("vk,vkij->vij", weights, m[joints])
+
+
+def linear_blend_skin(points, joints, weights, skin_matrices):
+    """Linear-blend skinning of every point (7.3).
+
+    Args:
+      points: ``(V, 3)`` bind pose. joints: ``(V, K)`` int. weights: ``(V, K)``.
+      skin_matrices: ``(J, 4, 4)``.
+    Returns:
+      ``(V, 3)``. Differentiable with respect to points, weights and matrices;
+      batch poses with ``jax.vmap`` over ``skin_matrices``.
+    """
+    p = trailing(points, (3,), "points")
+    a = blend_matrices(joints, weights, skin_matrices)
+    if a.shape[0] != p.shape[0]:
+        raise ValueError(f"points and joints must have the same number of rows; "
+                         f"got {p.shape[0]} and {a.shape[0]}")
+    return jnp.einsum("vij,vj->vi", a[..., :3], p) + a[..., 3]
+
+
+# --- dual quaternions: (real, dual), each (..., 4) wxyz ---
+
+
+def dual_quaternion_from_matrix(matrix):
+    """The unit dual quaternion ``(q_r, q_d)`` of a rigid 4x4 matrix:
+    ``q_r`` its rotation, ``q_d = 1/2 [0, t] q_r`` its translation ``t``."""
+    m = trailing(matrix, (4, 4), "matrix")
+    q_r = quat.from_matrix(m[..., :3, :3])
+    t = jnp.concatenate([jnp.zeros_like(m[..., :1, 3]), m[..., :3, 3]], axis=-1)
+    return q_r, 0.5 * quat.multiply(t, q_r)
+
+
+def dual_quaternion_apply(q_r, q_d, points):
+    """Transform points by a (not necessarily unit) dual quaternion, after
+    normalising it: rotate by ``q_r / |q_r|`` and translate by
+    ``2 q_d q_r* / |q_r|^2``."""
+    n = jnp.sqrt(quat.squared_norm(q_r))[..., None]
+    q_r, q_d = q_r / n, q_d / n
+    # Translation t = 2 (w_r v_d - w_d v_r + v_r x v_d).
+    w_r, v_r = q_r[..., :1], q_r[..., 1:]
+    w_d, v_d = q_d[..., :1], q_d[..., 1:]
+    t = 2.0 * (w_r * v_d - w_d * v_r + jnp.cross(v_r, v_d))
+    return quat.rotate(q_r, points) + t
+
+
+def dual_quaternion_skin(points, joints, weights, skin_matrices):
+    """Dual-quaternion skinning (Kavan et al. 2007): blend each point's unit
+    dual quaternions by weight, normalise, apply.
+
+    Each influence's quaternion is first flipped into the hemisphere of the
+    point's first influence (``q`` and ``-q`` are the same rotation, but their
+    sum is not), so blends go the short way. Same arguments and result as
+    :func:`linear_blend_skin`; the skinning matrices must be rigid.
+    """
+    p = trailing(points, (3,), "points")
+    joints, weights = _influences(joints, weights)
+    q_r, q_d = dual_quaternion_from_matrix(skin_matrices)
+    r, d = q_r[joints], q_d[joints]  # (V, K, 4)
+    sign = jnp.where(jnp.sum(r * r[:, :1], axis=-1, keepdims=True) < 0, -1.0, 1.0)
+    w = weights[..., None] * sign
+    return dual_quaternion_apply(jnp.sum(w * r, axis=1), jnp.sum(w * d, axis=1), p)
+
+
+def normalize_weights(weights):
+    """Weights ``(V, K)`` scaled to sum to one per point (rows of zeros stay 0)."""
+    w = as_float(weights, "weights")
+    s = jnp.sum(w, axis=-1, keepdims=True)
+    return jnp.where(s > 0, w / jnp.where(s > 0, s, 1.0), 0.0)
