@@ -1,0 +1,93 @@
+"""Bounds-checked little-endian reads over a file's bytes.
+
+Every read either returns a value or raises :class:`toon3d.io.FormatError`
+naming the file and the offset where the bytes ran out, so a decoder never
+indexes past the end of its data.
+"""
+
+from __future__ import annotations
+
+import struct
+from os import PathLike
+from pathlib import Path
+
+import numpy as np
+
+from toon3d.io import FormatError
+
+#: The largest image a reader will allocate (Pillow warns at 89 million
+#: pixels); a mutated header that claims more is rejected before allocation.
+MAX_PIXELS = 1 << 26
+
+
+class Bytes:
+    """A file's bytes and its name, for reading with offsets in errors."""
+
+    def __init__(self, source, name=None):
+        if isinstance(source, (str, PathLike)):
+            self.name = str(source) if name is None else name
+            self.data = Path(source).read_bytes()
+        else:
+            self.name = "<bytes>" if name is None else name
+            self.data = bytes(source)
+        self.view = memoryview(self.data)
+
+    def __len__(self):
+        return len(self.data)
+
+    def error(self, expected, found, offset=None):
+        return FormatError(self.name, expected, found, offset=offset)
+
+    def need(self, offset: int, n: int, what: str):
+        """Check that ``n`` bytes of ``what`` exist at ``offset``."""
+        if offset < 0 or n < 0 or offset + n > len(self.data):
+            have = max(0, len(self.data) - max(offset, 0))
+            raise self.error(f"{n} bytes of {what}",
+                             f"{have} (the file is {len(self.data)} bytes long)", offset)
+
+    def unpack(self, fmt: str, offset: int, what: str):
+        size = struct.calcsize(fmt)
+        self.need(offset, size, what)
+        return struct.unpack_from(fmt, self.data, offset)
+
+    def u8(self, offset, what):
+        return self.unpack("<B", offset, what)[0]
+
+    def u16(self, offset, what):
+        return self.unpack("<H", offset, what)[0]
+
+    def u32(self, offset, what):
+        return self.unpack("<I", offset, what)[0]
+
+    def i32(self, offset, what):
+        return self.unpack("<i", offset, what)[0]
+
+    def array(self, offset: int, n: int, what: str) -> np.ndarray:
+        """``n`` bytes at ``offset`` as a read-only uint8 array (no copy)."""
+        self.need(offset, n, what)
+        return np.frombuffer(self.data, dtype=np.uint8, count=n, offset=offset)
+
+
+def check_size(src: Bytes, width: int, height: int, offset: int):
+    if width <= 0 or height <= 0:
+        raise src.error("a positive width and height", f"{width} x {height}", offset)
+    if width * height > MAX_PIXELS:
+        raise src.error(f"at most {MAX_PIXELS} pixels", f"{width} x {height}", offset)
+
+
+def run_gather(starts, counts, steps, total):
+    """Source positions for run-length packets, without a per-pixel loop.
+
+    Packet ``k`` produces ``counts[k]`` values read from
+    ``starts[k] + steps[k] * i`` for ``i = 0 .. counts[k] - 1`` (step 0 repeats
+    one value: an RLE run; step 1 copies a literal block).
+
+    Returns the ``(total,)`` int64 source index of every output value.
+    """
+    starts = np.asarray(starts, dtype=np.int64)
+    counts = np.asarray(counts, dtype=np.int64)
+    steps = np.asarray(steps, dtype=np.int64)
+    first = np.cumsum(counts) - counts  # output index where each packet begins
+    k = np.repeat(np.arange(len(counts)), counts)
+    i = np.arange(total, dtype=np.int64) - first[k]
+    return starts[k] + steps[k] * i
