@@ -10,7 +10,8 @@ import numpy as np
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-FINITE = dict(allow_nan=False, allow_infinity=False)
+# XLA on CPU flushes subnormals to zero, so they are left out.
+FINITE = dict(allow_nan=False, allow_infinity=False, allow_subnormal=False)
 
 
 def floats(lo=-10.0, hi=10.0):

@@ -28,9 +28,9 @@ def _parts(q):
     return q[..., 0], q[..., 1:]
 
 
-def identity(dtype=None):
-    """``[1, 0, 0, 0]``, the identity for multiplication."""
-    return jnp.array([1.0, 0.0, 0.0, 0.0], dtype=dtype)
+def identity(dtype=None, batch=()):
+    """``[1, 0, 0, 0]``, the identity for multiplication, shape ``(*batch, 4)``."""
+    return jnp.broadcast_to(jnp.array([1.0, 0.0, 0.0, 0.0], dtype=dtype), tuple(batch) + (4,))
 
 
 def from_xyzw(q_xyzw):
@@ -66,7 +66,7 @@ def multiply(q0, q1):
 def conjugate(q):
     """``q* = [w, -v]`` (p. 10)."""
     q = _q(q)
-    return q * jnp.array([1.0, -1.0, -1.0, -1.0], dtype=q.dtype)
+    return jnp.concatenate([q[..., :1], -q[..., 1:]], axis=-1)
 
 
 def inverse(q):
@@ -82,7 +82,7 @@ def normalize(q):
     q = _q(q)
     n = squared_norm(q)[..., None]
     ok = n > 0
-    return jnp.where(ok, q / jnp.sqrt(jnp.where(ok, n, 1.0)), identity(q.dtype))
+    return jnp.where(ok, q / jnp.sqrt(jnp.where(ok, n, 1.0)), identity(q.dtype, q.shape[:-1]))
 
 
 def _rotation_scale(q):
@@ -167,7 +167,7 @@ def from_axis_angle(axis, angle):
     half = 0.5 * angle
     q = jnp.concatenate([jnp.cos(half)[..., None], jnp.sin(half)[..., None] * axis], -1)
     has_axis = vec.squared_length(axis)[..., None] > 0
-    return jnp.where(has_axis, q, identity(q.dtype))
+    return jnp.where(has_axis, q, identity(q.dtype, q.shape[:-1]))
 
 
 def _canonical(q):
@@ -190,7 +190,7 @@ def to_axis_angle(q):
     angle = 2.0 * jnp.arctan2(sin_half, w)
     has_axis = sin_half > 0
     axis = jnp.where(has_axis[..., None], u / jnp.where(has_axis, sin_half, 1.0)[..., None],
-                     jnp.array([1.0, 0.0, 0.0], dtype=u.dtype))
+                     jnp.broadcast_to(jnp.array([1.0, 0.0, 0.0], dtype=u.dtype), u.shape))
     return axis, angle
 
 

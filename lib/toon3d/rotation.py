@@ -117,7 +117,8 @@ def orthogonality_error(matrix):
     """``max |R^T R - I|``: 0 for a rotation (or reflection), large for a matrix
     that is not one, such as a mistyped formula."""
     m = trailing(matrix, (3, 3), "matrix")
-    return jnp.max(jnp.abs(jnp.swapaxes(m, -1, -2) @ m - jnp.eye(3, dtype=m.dtype)),
+    gram = jnp.swapaxes(m, -1, -2) @ m
+    return jnp.max(jnp.abs(gram - jnp.broadcast_to(jnp.eye(3, dtype=m.dtype), gram.shape)),
                    axis=(-2, -1))
 
 
@@ -131,10 +132,11 @@ def hpb_jacobian(heading, pitch, bank):
     def flat(angles):
         return hpb_to_matrix(angles[0], angles[1], angles[2]).reshape(9)
 
-    angles = jnp.stack([as_float(heading), as_float(pitch), as_float(bank)])
-    if angles.shape != (3,):
-        raise ValueError("hpb_jacobian takes scalar angles; batch with jax.vmap")
-    return jax.jacfwd(flat)(angles)
+    parts = [as_float(heading, "heading"), as_float(pitch, "pitch"), as_float(bank, "bank")]
+    if any(a.ndim for a in parts):
+        raise ValueError("hpb_jacobian takes scalar angles; batch with jax.vmap; got shapes "
+                         f"{[a.shape for a in parts]}")
+    return jax.jacfwd(flat)(jnp.stack(parts))
 
 
 def hpb_singular_values(heading, pitch, bank):

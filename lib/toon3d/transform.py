@@ -29,7 +29,7 @@ def scale_matrix(scale):
     s = as_float(scale, "scale")
     if s.ndim == 0 or s.shape[-1] != 3:
         s = jnp.stack([s, s, s], axis=-1)
-    return s[..., :, None] * jnp.eye(3, dtype=s.dtype)
+    return s[..., :, None] * jnp.broadcast_to(jnp.eye(3, dtype=s.dtype), s.shape[:-1] + (3, 3))
 
 
 def object_to_world(points, rotation, scale=1.0, translation=0.0, pivot=0.0):
