@@ -277,17 +277,7 @@ def slerp(q0, q1, t):
     t = as_float(t, "t")
     q0, q1, t = broadcast_batch((q0, 1), (q1, 1), (t, 0))
     q1 = jnp.where(jnp.sum(q0 * q1, axis=-1, keepdims=True) < 0, -q1, q1)
-    theta = 2.0 * jnp.arctan2(safe_norm(q1 - q0), safe_norm(q1 + q0))
-    theta2 = theta * theta
-    small = _small(theta2, q0.dtype)
-    safe_sin = jnp.sin(jnp.where(small, 1.0, theta))
-
-    def ratio(k):  # sin(k theta) / sin(theta)
-        return jnp.where(small, k * (1.0 + (1.0 - k * k) * theta2 / 6.0),
-                         jnp.sin(k * theta) / safe_sin)
-
-    out = ratio(1.0 - t)[..., None] * q0 + ratio(t)[..., None] * q1
-    return normalize(out)
+    return _slerp_direct(q0, q1, t)
 
 
 # --- Chapter 8: interpolating orientations (additive; owned by chapter 8) ---
@@ -333,8 +323,10 @@ def align_hemisphere(quats, axis=0):
 
 
 def _slerp_direct(q0, q1, t):
-    """Slerp without the shortest-path flip (squad's inner slerps must not flip,
-    or the curve jumps where the control quaternions change hemisphere)."""
+    """Slerp of unit ``q0``, ``q1`` without the shortest-path flip (squad's inner
+    slerps must not flip, or the curve jumps where the control quaternions
+    change hemisphere); see :func:`slerp` for the accurate angle and the
+    Taylor series at tiny angles."""
     theta = 2.0 * jnp.arctan2(safe_norm(q1 - q0), safe_norm(q1 + q0))
     theta2 = theta * theta
     small = _small(theta2, q0.dtype)
