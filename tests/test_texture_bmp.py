@@ -129,19 +129,18 @@ def random_palette(n):
     return [tuple(int(c) for c in RNG.integers(0, 256, 3)) for _ in range(n)]
 
 
+# An OS/2 1.x height is unsigned: there is no top-down OS/2 1.x bitmap.
+@pytest.mark.parametrize("header, top_down", [(12, False)] + [
+    (h, t) for h in (16, 40, 64, 108, 124) for t in (False, True)])
 @pytest.mark.parametrize("bits", [1, 2, 4, 8])
-@pytest.mark.parametrize("header", [12, 40, 64, 108, 124])
-@pytest.mark.parametrize("top_down", [False, True])
 def test_palette_images(bits, header, top_down):
-    if header == 12 and top_down:
-        pytest.skip("an OS/2 1.x height is unsigned: there is no top-down OS/2 1.x bitmap")
     w, h = 13, 5  # an odd width exercises row padding
     idx = RNG.integers(0, 1 << bits, (h, w))
     pal = random_palette(1 << bits)
     data = raw_bmp(idx, bits, top_down=top_down, header=header, palette=pal)
     ours = read_bmp(data)
     np.testing.assert_array_equal(ours, np.array(pal, np.uint8)[idx])
-    if bits != 2 and header != 64:  # Pillow reads neither 2-bit nor OS/2 2.x 64-byte headers as such
+    if bits != 2 and header not in (16, 64):  # Pillow reads neither 2-bit nor OS/2 2.x headers
         np.testing.assert_array_equal(ours, pillow(data, ours))
 
 
@@ -201,10 +200,13 @@ def test_bitfields(bits, masks, header, top_down):
     n = 4 if masks[3] else 3
     want = np.stack([widen(values[..., i], masks[i]) for i in range(n)], axis=-1)
     np.testing.assert_array_equal(ours, want)
-    pillow_reads = {(16, (0xF800, 0x07E0, 0x001F)), (16, (0x7C00, 0x03E0, 0x001F)),
-                    (32, (0x00FF0000, 0x0000FF00, 0x000000FF)), (24, (0xFF0000, 0x00FF00, 0x0000FF)),
-                    (32, (0x000000FF, 0x0000FF00, 0x00FF0000)), (32, (0xFF000000, 0x00FF0000, 0x0000FF00))}
-    if (bits, masks[:3]) in pillow_reads:
+    # The layouts Pillow decodes (it ignores a 16-bit alpha mask, so those are ours alone).
+    pillow_reads = {(16, (0xF800, 0x07E0, 0x001F, 0)), (16, (0x7C00, 0x03E0, 0x001F, 0)),
+                    (32, (0x00FF0000, 0x0000FF00, 0x000000FF, 0xFF000000)),
+                    (24, (0xFF0000, 0x00FF00, 0x0000FF, 0)),
+                    (32, (0x000000FF, 0x0000FF00, 0x00FF0000, 0xFF000000)),
+                    (32, (0xFF000000, 0x00FF0000, 0x0000FF00, 0))}
+    if (bits, masks) in pillow_reads:
         np.testing.assert_array_equal(ours, pillow(data, ours))
 
 
@@ -283,6 +285,11 @@ def rle_encode(idx, bits, *, deltas=(), eob=True):
                    (m < 3 or row[x + m] != row[x + m - 1])):
                 m += 1
             lit = row[x:x + m]
+            if m < 3:  # absolute blocks hold 3 or more pixels (0, 1, 2 are escapes)
+                for v in lit:
+                    out += bytes([1, v if bits == 8 else (v << 4) | v])
+                x += m
+                continue
             if bits == 8:
                 body = bytes(lit)
             else:
@@ -402,7 +409,7 @@ def good_bmp():
     (lambda d: d[:30] + struct.pack("<I", 11) + d[34:], "found BI_CMYK", 30),
     (lambda d: d[:28] + struct.pack("<H", 7) + d[30:], "bits per pixel for BI_RGB; found 7", 28),
     (lambda d: d[:18] + struct.pack("<i", 0) + d[22:], "a positive width and height; found 0 x 4", 18),
-    (lambda d: d[:18] + struct.pack("<i", 1 << 20) + d[22:], "at most 67108864 pixels", 18),
+    (lambda d: d[:18] + struct.pack("<i", 1 << 25) + d[22:], "at most 67108864 pixels", 18),
     (lambda d: d[:-3], "rows of 4 bytes of pixels", None),
     (lambda d: d[:10] + struct.pack("<I", 10_000) + d[14:], "pixel data", 10),
 ])
@@ -418,8 +425,7 @@ def test_bad_files_raise_format_error(mutate, message, offset, tmp_path):
 
 
 def test_truncated_rle_names_the_offset():
-    idx = RNG.integers(0, 256, (4, 8))
-    stream = rle_encode(idx, 8, eob=False)[:-6]
+    stream = bytes([4, 7, 4, 9, 0, 0])  # one row of 8 pixels, then the file ends
     data = make_bmp(8, 4, 8, stream, compression=1, palette=random_palette(256))
     with pytest.raises(FormatError, match="RLE opcode or the end-of-bitmap marker") as e:
         read_bmp(data, name="cut.bmp")

@@ -40,7 +40,7 @@ def read_image(path, *, name=None) -> np.ndarray:
     head = src.data[:8]
     suffix = Path(str(path)).suffix.lower() if name is None and not isinstance(
         path, (bytes, bytearray, memoryview)) else Path(src.name).suffix.lower()
-    if head.startswith(b"BM"):
+    if head.startswith(b"BM") or suffix in (".bmp", ".dib"):
         return read_bmp(src)
     if head.startswith(_JPEG) or head.startswith(_PNG):
         return decode_with_imageio(src.data, src.name)

@@ -1,0 +1,226 @@
+"""toon3d.texture TGA reader: the shared TGA images against Pillow and
+imageio, Pillow-written files (raw and RLE, both origins), and files written
+here byte by byte (15/16-bit, 16-bit indices, 16-bit colour maps, grey +
+alpha, right-to-left, packets that cross rows, TGA 2.0 footers)."""
+
+import io
+import struct
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from test_texture_bmp import pillow, shared_images
+from toon3d.io import FormatError
+from toon3d.texture import read_image, read_tga
+
+RNG = np.random.default_rng(7)
+
+
+@pytest.mark.parametrize("path", shared_images("*.tga"), ids=lambda p: p.name)
+def test_shared_tga_matches_pillow_and_imageio(path):
+    import imageio.v3 as iio
+
+    ours = read_image(path)
+    np.testing.assert_array_equal(ours, pillow(path, ours))
+    theirs = np.asarray(iio.imread(path))
+    np.testing.assert_array_equal(ours, theirs if ours.ndim == 2 else theirs[..., :ours.shape[2]])
+
+
+def test_shared_tga_kinds():
+    shapes = {p.name: read_image(p).shape for p in shared_images("*.tga")}
+    assert shapes == {"200x32_l_tl_raw.tga": (32, 200), "200x32_p_bl_raw.tga": (32, 200, 3),
+                      "200x32_rgb_bl_raw.tga": (32, 200, 3), "200x32_rgba_tl_raw.tga": (32, 200, 4),
+                      "top.tga": (256, 256, 3)}
+
+
+# -- a byte-by-byte TGA writer ----------------------------------------------------------
+
+def rle_packets(pixels, size):
+    """TGA RLE over a flat list of pixel byte strings; packets may cross rows."""
+    out, i, n = bytearray(), 0, len(pixels)
+    while i < n:
+        j = i
+        while j + 1 < n and pixels[j + 1] == pixels[i] and j - i < 127:
+            j += 1
+        if j > i:
+            out += bytes([0x80 | (j - i)]) + pixels[i]
+            i = j + 1
+            continue
+        j = i
+        while j + 1 < n and pixels[j + 1] != pixels[j] and j - i < 127:
+            j += 1
+        if j + 1 < n and j > i:
+            j -= 1  # leave the first pixel of the next run to the run
+        out += bytes([j - i]) + b"".join(pixels[i:j + 1])
+        i = j + 1
+    return bytes(out)
+
+
+def make_tga(pixel_bytes, width, height, bits, kind, *, cmap=b"", cmap_first=0, cmap_len=0,
+             cmap_bits=0, descriptor=0, image_id=b"", footer=b""):
+    """``pixel_bytes`` is a (H*W) list of per-pixel byte strings in storage order."""
+    if kind & 8:
+        body = rle_packets(pixel_bytes, (bits + 7) // 8)
+    else:
+        body = b"".join(pixel_bytes)
+    head = struct.pack("<BBBHHBHHHHBB", len(image_id), 1 if cmap_len else 0, kind, cmap_first,
+                       cmap_len, cmap_bits, 0, 0, width, height, bits, descriptor)
+    return head + image_id + cmap + body + footer
+
+
+def storage_order(image, descriptor):
+    """Rows as a file with this descriptor stores them."""
+    if not descriptor & 0x20:
+        image = image[::-1]
+    if descriptor & 0x10:
+        image = image[:, ::-1]
+    return image
+
+
+ORIGINS = [0x00, 0x20, 0x10, 0x30]  # bottom-left, top-left, bottom-right, top-right
+
+
+@pytest.mark.parametrize("rle", [False, True])
+@pytest.mark.parametrize("descriptor", ORIGINS)
+@pytest.mark.parametrize("bits", [24, 32])
+def test_true_colour(bits, descriptor, rle):
+    c = bits // 8
+    img = np.repeat(RNG.integers(0, 256, (5, 4, c)), 3, axis=1).astype(np.uint8)  # runs
+    img[1, :5] = RNG.integers(0, 256, (5, c))
+    stored = storage_order(img, descriptor)
+    order = [2, 1, 0, 3][:c]
+    px = [bytes(p[order].tolist()) for p in stored.reshape(-1, c)]
+    data = make_tga(px, 12, 5, bits, 10 if rle else 2, descriptor=descriptor | (8 if c == 4 else 0))
+    ours = read_tga(data)
+    np.testing.assert_array_equal(ours, img)
+    np.testing.assert_array_equal(ours, pillow(data, ours))
+
+
+@pytest.mark.parametrize("rle", [False, True])
+def test_16_bit_true_colour_and_attribute_bit(rle):
+    v = RNG.integers(0, 1 << 16, (4, 6))
+    px = [int(x).to_bytes(2, "little") for x in storage_order(v, 0).reshape(-1)]
+    data = make_tga(px, 6, 4, 16, 10 if rle else 2, descriptor=1)
+    ours = read_tga(data)
+    want = np.stack([((v >> s) & 31) * 255 // 31 for s in (10, 5, 0)] +
+                    [np.where(v & 0x8000, 0, 255)], axis=-1)
+    np.testing.assert_array_equal(ours, want)
+    np.testing.assert_array_equal(ours, pillow(data, ours))
+
+
+@pytest.mark.parametrize("rle", [False, True])
+@pytest.mark.parametrize("descriptor", ORIGINS)
+def test_grey_and_grey_alpha(descriptor, rle):
+    grey = RNG.integers(0, 256, (3, 7)).astype(np.uint8)
+    data = make_tga([bytes([g]) for g in storage_order(grey, descriptor).reshape(-1)], 7, 3, 8,
+                    11 if rle else 3, descriptor=descriptor)
+    np.testing.assert_array_equal(read_tga(data), grey)
+    np.testing.assert_array_equal(read_tga(data), pillow(data, grey))
+    la = RNG.integers(0, 256, (3, 7, 2)).astype(np.uint8)
+    data = make_tga([bytes(p.tolist()) for p in storage_order(la, descriptor).reshape(-1, 2)], 7, 3,
+                    16, 11 if rle else 3, descriptor=descriptor | 8)
+    want = np.concatenate([la[..., :1].repeat(3, 2), la[..., 1:]], axis=2)
+    np.testing.assert_array_equal(read_tga(data), want)
+    np.testing.assert_array_equal(read_tga(data), pillow(data, want))
+
+
+@pytest.mark.parametrize("cmap_bits", [16, 24, 32])
+@pytest.mark.parametrize("rle", [False, True])
+def test_colour_mapped(cmap_bits, rle):
+    first, n = 5, 20  # the map's entries stand for indices 5..24
+    entries = RNG.integers(0, 256, (n, cmap_bits // 8)).astype(np.uint8)
+    idx = RNG.integers(first, first + n, (4, 9))
+    data = make_tga([bytes([i]) for i in storage_order(idx, 0).reshape(-1)], 9, 4, 8,
+                    9 if rle else 1, cmap=entries.tobytes(), cmap_first=first, cmap_len=n,
+                    cmap_bits=cmap_bits, image_id=b"toon3d")
+    ours = read_tga(data)
+    np.testing.assert_array_equal(ours, pillow(data, ours))
+    assert ours.shape == (4, 9, 3 if cmap_bits == 24 else 4)
+
+
+def test_16_bit_indices():
+    entries = RNG.integers(0, 256, (300, 3)).astype(np.uint8)
+    idx = RNG.integers(0, 300, (3, 5))
+    data = make_tga([int(i).to_bytes(2, "little") for i in storage_order(idx, 0x20).reshape(-1)],
+                    5, 3, 16, 1, cmap=entries.tobytes(), cmap_len=300, cmap_bits=24, descriptor=0x20)
+    np.testing.assert_array_equal(read_tga(data), entries[:, ::-1][idx])
+
+
+def test_one_bit_grey():
+    bits = RNG.integers(0, 2, (3, 11))
+    rows = [np.packbits(r).tobytes() for r in bits[::-1]]
+    data = make_tga([b"".join(rows)], 11, 3, 1, 3)
+    np.testing.assert_array_equal(read_tga(data), bits * 255)
+
+
+def test_rle_packets_may_cross_rows():
+    # One run packet of 6 pixels covers two rows of 3.
+    data = make_tga([], 3, 2, 24, 10) + bytes([0x85, 1, 2, 3])
+    np.testing.assert_array_equal(read_tga(data), np.full((2, 3, 3), [3, 2, 1]))
+
+
+def test_tga2_footer_attributes_type_zero_means_opaque():
+    rgba = RNG.integers(0, 256, (2, 2, 4)).astype(np.uint8)
+    px = [bytes(p[[2, 1, 0, 3]].tolist()) for p in rgba[::-1].reshape(-1, 4)]
+    body = make_tga(px, 2, 2, 32, 2, descriptor=8)
+    ext = bytearray(495)
+    ext[0:2] = struct.pack("<H", 495)
+    ext[494] = 0  # attributes type: no alpha data
+    data = body + bytes(ext) + struct.pack("<II", len(body), 0) + b"TRUEVISION-XFILE.\x00"
+    ours = read_image(data, name="footer.tga")
+    assert np.all(ours[..., 3] == 255)
+    np.testing.assert_array_equal(ours, pillow(data, ours))
+    np.testing.assert_array_equal(ours[..., :3], rgba[..., :3])
+
+
+@pytest.mark.parametrize("mode", ["L", "P", "RGB", "RGBA", "LA"])
+@pytest.mark.parametrize("rle", [False, True])
+@pytest.mark.parametrize("orientation", [-1, 1])
+def test_pillow_written(mode, rle, orientation, tmp_path):
+    rgb = np.repeat(RNG.integers(0, 256, (9, 6, 3)), 3, axis=1).astype(np.uint8)
+    im = Image.fromarray(rgb)
+    im = im.convert(mode) if mode not in ("RGBA", "LA") else im.convert(mode[:-1])
+    if mode in ("RGBA", "LA"):
+        im.putalpha(Image.fromarray(RNG.integers(0, 256, (9, 18)).astype(np.uint8)))
+    path = tmp_path / "x.tga"
+    im.save(path, compression="tga_rle" if rle else None, orientation=orientation)
+    ours = read_image(path)
+    np.testing.assert_array_equal(ours, pillow(path, ours))
+
+
+# -- errors --------------------------------------------------------------------------
+
+def good_tga():
+    rgb = RNG.integers(0, 256, (4, 4, 3)).astype(np.uint8)
+    return make_tga([bytes(p.tolist()) for p in rgb.reshape(-1, 3)], 4, 4, 24, 10)
+
+
+@pytest.mark.parametrize("mutate, message, offset", [
+    (lambda d: d[:2] + bytes([7]) + d[3:], "image type 1, 2, 3 .raw. or 9, 10, 11 .RLE.; found 7", 2),
+    (lambda d: d[:1] + bytes([5]) + d[2:], "colour-map type 0 or 1; found 5", 1),
+    (lambda d: d[:16] + bytes([12]) + d[17:], "bits per pixel for a true-colour image; found 12", 16),
+    (lambda d: d[:12] + struct.pack("<H", 0) + d[14:], "a positive width and height; found 0 x 4", 12),
+    (lambda d: d[:10], "an 18-byte TGA header", 0),
+    (lambda d: d[:-2], "RLE packet", None),
+    (lambda d: d[:22], "RLE packet", None),
+])
+def test_bad_files_raise_format_error(mutate, message, offset, tmp_path):
+    path = tmp_path / "bad.tga"
+    path.write_bytes(mutate(good_tga()))
+    with pytest.raises(FormatError, match=message) as e:
+        read_image(path)
+    assert e.value.path == str(path)
+    if offset is not None:
+        assert e.value.offset == offset
+
+
+def test_index_past_the_map_is_refused():
+    data = make_tga([bytes([9])], 1, 1, 8, 1, cmap=bytes(12), cmap_len=4, cmap_bits=24)
+    with pytest.raises(FormatError, match=r"colour indices below 4 \(the map's end\); found 9"):
+        read_tga(data)
+
+
+def test_unknown_format_is_refused():
+    with pytest.raises(FormatError, match=r"<bytes>: at byte 0: expected a BMP, TGA, JPEG or PNG file"):
+        read_image(b"GIF89a....")
