@@ -74,3 +74,58 @@ def show_mesh(points, faces, *, normals=None, labels=None, face_colors=None,
         add_labels(p, points, labels)
     p.add_axes()
     return p.show()
+
+
+def room(boxes, *, size=(16.0, 10.0, 14.0), box_size=2.0, labels=None, camera=None,
+         window_size=(560, 400)):
+    """The book's simple room (p. 1): a floor and two walls meeting at the
+    origin, axes along their edges, and cubes of side ``box_size`` resting at
+    each position of ``boxes`` (``(K, 3)``, in the book's 10 cm units)."""
+    import pyvista as pv
+
+    sx, sy, sz = size
+    camera = camera or ((34.0, 20.0, 40.0), (6.0, 2.0, 6.0), (0.0, 1.0, 0.0))
+    p = plotter(window_size, camera)
+    p.add_mesh(pv.Plane(center=(sx / 2, 0, sz / 2), direction=(0, 1, 0), i_size=sz, j_size=sx),
+               color="wheat", opacity=0.6)
+    p.add_mesh(pv.Plane(center=(sx / 2, sy / 2, 0), direction=(0, 0, 1), i_size=sx, j_size=sy),
+               color="lightgrey", opacity=0.5)
+    p.add_mesh(pv.Plane(center=(0, sy / 2, sz / 2), direction=(1, 0, 0), i_size=sz, j_size=sy),
+               color="gainsboro", opacity=0.5)
+    for axis, colour in zip(np.eye(3), ("red", "green", "blue")):
+        p.add_mesh(pv.Arrow((0, 0, 0), axis, scale=max(size) * 0.8, tip_length=0.05,
+                            shaft_radius=0.004, tip_radius=0.012), color=colour)
+    palette = ["steelblue", "darkorange", "seagreen", "purple"]
+    for i, b in enumerate(np.atleast_2d(np.asarray(boxes, dtype=float))):
+        centre = b + np.array([box_size / 2, box_size / 2, box_size / 2])
+        p.add_mesh(pv.Cube(center=centre, x_length=box_size, y_length=box_size, z_length=box_size),
+                   color=palette[i % len(palette)], show_edges=True)
+        if labels is not None:
+            add_labels(p, [b + np.array([0, box_size * 1.6, 0])], [labels[i]])
+    p.add_point_labels([[max(size) * 0.82, 0, 0], [0, max(size) * 0.82, 0], [0, 0, max(size) * 0.82]],
+                       ["x", "y", "z"], font_size=20, shape_opacity=0.0, point_size=1,
+                       always_visible=True)
+    return p.show()
+
+
+def turntable(points, faces, frames, *, keep=None, titles=None, camera=FRONT,
+              window_size=(900, 260)):
+    """A row of views of one mesh: ``frames`` is a list of ``(N, 3)`` point
+    arrays (the mesh moved), ``keep`` an optional list of boolean ``(F,)``
+    masks choosing the faces drawn in each frame (e.g. only front faces)."""
+    import pyvista as pv
+
+    p = pv.Plotter(shape=(1, len(frames)), window_size=list(window_size), border=False)
+    p.set_background("white")
+    faces = np.asarray(faces)
+    for i, pts in enumerate(frames):
+        p.subplot(0, i)
+        chosen = faces if keep is None else faces[np.asarray(keep[i], bool)]
+        if len(chosen):
+            p.add_mesh(polydata(pts, chosen), color="lightsteelblue", show_edges=True, line_width=2)
+        p.add_mesh(pv.PolyData(np.asarray(pts, dtype=float)), color="black", point_size=6,
+                   render_points_as_spheres=True)
+        if titles is not None:
+            p.add_text(titles[i], font_size=10, color="black")
+        p.camera_position = list(camera)
+    return p.show()
