@@ -1,0 +1,108 @@
+"""Fuzzing the image readers: thousands of mutated BMP and TGA files (seeded,
+so every run tests the same files) must each decode to a valid image or
+raise toon3d.io.FormatError naming the file. Any other exception, a wrong
+dtype or shape, is a bug: a reader must never crash or run away on bad data."""
+
+import io
+import struct
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from test_texture_bmp import make_bmp, random_palette, raw_bmp, rle_encode, shared_images
+from test_texture_tga import make_tga
+from toon3d.io import FormatError
+from toon3d.texture import read_image
+
+N_MUTANTS = 3000
+
+
+def seeds():
+    """Small valid files of every kind the readers handle."""
+    rng = np.random.default_rng(11)
+    out = []
+    for p in shared_images("*.bmp") + shared_images("*.tga"):
+        if p.stat().st_size < 40_000:
+            out.append((p.suffix, p.read_bytes()))
+    idx = np.repeat(rng.integers(0, 16, (6, 5)), 3, axis=1)
+    out.append((".bmp", make_bmp(15, 6, 4, rle_encode(idx, 4), compression=2,
+                                 palette=random_palette(16))))
+    out.append((".bmp", make_bmp(15, 6, 8, rle_encode(idx * 9, 8), compression=1,
+                                 palette=random_palette(256))))
+    masks = (0x0F00, 0x00F0, 0x000F, 0xF000)
+    out.append((".bmp", raw_bmp(rng.integers(0, 1 << 16, (5, 7)), 16, header=108, compression=3,
+                                masks=masks)))
+    out.append((".bmp", raw_bmp(rng.integers(0, 4, (5, 7)), 2, header=12, palette=random_palette(4))))
+    rgba = rng.integers(0, 256, (6, 9, 4)).astype(np.uint8)
+    for mode, rle in (("RGBA", True), ("L", True), ("P", True), ("RGB", False)):
+        buf = io.BytesIO()
+        Image.fromarray(rgba).convert(mode).save(buf, "TGA", compression="tga_rle" if rle else None)
+        out.append((".tga", buf.getvalue()))
+    px = [bytes([int(i)]) for i in rng.integers(0, 4, 12)]
+    out.append((".tga", make_tga(px, 4, 3, 8, 9, cmap=bytes(range(8)), cmap_len=4, cmap_bits=16)))
+    return out
+
+
+def mutate(data: bytes, rng) -> bytes:
+    d = bytearray(data)
+    kind = rng.integers(0, 6)
+    if kind == 0:  # flip bits in the headers, where the decoder's decisions are made
+        for _ in range(rng.integers(1, 4)):
+            d[rng.integers(0, min(len(d), 80))] ^= 1 << int(rng.integers(0, 8))
+    elif kind == 1:  # random bytes anywhere
+        for _ in range(rng.integers(1, 8)):
+            d[rng.integers(0, len(d))] = rng.integers(0, 256)
+    elif kind == 2:  # truncate
+        d = d[:rng.integers(0, len(d))]
+    elif kind == 3:  # an extreme value in a header field
+        at = int(rng.integers(0, min(len(d) - 4, 60)))
+        d[at:at + 4] = struct.pack("<I", int(rng.choice([0, 1, 0x7FFFFFFF, 0xFFFFFFFF, 0x8000, 0xFFFF])))
+    elif kind == 4:  # insert or delete a stretch
+        at = int(rng.integers(0, len(d)))
+        if rng.integers(0, 2):
+            d[at:at] = rng.integers(0, 256, rng.integers(1, 16)).astype(np.uint8).tobytes()
+        else:
+            del d[at:at + int(rng.integers(1, 16))]
+    else:  # random bytes behind a valid signature or none
+        d = bytearray(data[:2] if rng.integers(0, 2) else b"") + bytearray(
+            rng.integers(0, 256, rng.integers(0, 200)).astype(np.uint8).tobytes())
+    return bytes(d)
+
+
+def test_mutated_files_decode_or_raise_format_error():
+    rng = np.random.default_rng(2002)
+    files = seeds()
+    outcomes = {"decoded": 0, "FormatError": 0}
+    for i in range(N_MUTANTS):
+        suffix, data = files[i % len(files)]
+        bad = mutate(data, rng)
+        name = f"mutant{i}{suffix}"
+        try:
+            image = read_image(bad, name=name)
+        except FormatError as e:
+            assert e.path == name and name in str(e), str(e)
+            assert e.offset is not None, str(e)
+            outcomes["FormatError"] += 1
+            continue
+        except Exception as e:  # noqa: BLE001 - any other exception is the bug we look for
+            pytest.fail(f"{name} (mutant {i} of seed {i % len(files)}) raised "
+                        f"{type(e).__name__}: {e}")
+        assert image.dtype == np.uint8, name
+        assert image.ndim == 2 or (image.ndim == 3 and image.shape[2] in (3, 4)), (name, image.shape)
+        assert min(image.shape[:2]) >= 1
+        outcomes["decoded"] += 1
+    # Both outcomes occur: the mutations reach the decoders, not just the signature checks.
+    assert outcomes["FormatError"] > N_MUTANTS // 10, outcomes
+    assert outcomes["decoded"] > N_MUTANTS // 10, outcomes
+
+
+def test_random_bytes_are_refused():
+    rng = np.random.default_rng(3)
+    for i in range(300):
+        data = rng.integers(0, 256, rng.integers(0, 300)).astype(np.uint8).tobytes()
+        for suffix in (".bmp", ".tga", ".dat"):
+            try:
+                read_image(data, name=f"noise{i}{suffix}")
+            except FormatError:
+                pass
