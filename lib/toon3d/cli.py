@@ -46,12 +46,9 @@ def parser() -> argparse.ArgumentParser:
     execute.add_argument("notebooks", nargs="*", help="default: every ready chapter")
     execute.set_defaults(run=_book_execute)
 
-    try:  # the grader registers `grade` and `exercises`
-        from toon3d.grade import cli as grade_cli
-    except ImportError:
-        grade_cli = None
-    if grade_cli is not None:
-        grade_cli.register(sub)
+    from toon3d.grade import cli as grade_cli  # registers `grade` and `exercises`
+
+    grade_cli.register(sub)
     return p
 
 

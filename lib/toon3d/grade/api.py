@@ -158,7 +158,7 @@ def for_all(*, examples: int = 40, **strategies):
         def random_products(student, q0, q1):
             close(student.quat_multiply(q0, q1), ref_multiply(q0, q1))
     """
-    from hypothesis import HealthCheck, Phase, given, settings
+    from hypothesis import HealthCheck, Phase, Verbosity, given, settings
 
     def decorate(fn):
         @functools.wraps(fn)
@@ -171,7 +171,7 @@ def for_all(*, examples: int = 40, **strategies):
                 raise
 
         prop = settings(max_examples=examples, derandomize=True, database=None, deadline=None,
-                        print_blob=False, report_multiple_bugs=False,
+                        print_blob=False, report_multiple_bugs=False, verbosity=Verbosity.quiet,
                         phases=(Phase.explicit, Phase.generate, Phase.shrink),
                         suppress_health_check=list(HealthCheck))(given(**strategies)(with_inputs))
 

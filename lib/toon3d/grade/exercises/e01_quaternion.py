@@ -14,7 +14,7 @@ from scipy.spatial.transform import Rotation, Slerp
 
 from toon3d import quat
 from toon3d.grade import pictures
-from toon3d.grade.api import Checks, Mismatch, as_array, close, expect, for_all, reference, same_rotation
+from toon3d.grade.api import Checks, as_array, close, for_all, reference, same_rotation
 from toon3d.grade.strategies import (quaternion_pairs, quaternions, times, unit_quaternions,
                                      vectors)
 
@@ -95,7 +95,8 @@ def multiply_any_length(student, q0, q1):
 def multiply_scipy(student, q0, q1):
     got = as_array(student.quat_multiply(q0, q1), shape=(4,))
     want = wxyz(scipy_rotation(q0) * scipy_rotation(q1))
-    same_rotation(got, want, atol=1e-7, what="q0 q1 as a rotation")
+    same_rotation(got, want, atol=1e-7, what="q0 q1 as a rotation", inputs=dict(q0=q0, q1=q1),
+                  hint=diagnose(got, [(multiply(q1, q0), "this is q1 q0: the order is reversed")]))
 
 
 # ---------------------------------------------------------------- conjugate
@@ -259,6 +260,11 @@ def _check_slerp(student, q0, q1, t, atol=SLERP_ATOL):
                                "q0 . q1 < 0, use -q1 (the same rotation, nearer to q0)")])
     if hint is None and abs(n - 1) > 1e-6:
         hint = f"the result should be a unit quaternion; its length is {n:.6g}"
+    if abs(np.dot(q0, q1)) < 1e-9 * np.linalg.norm(q0) * np.linalg.norm(q1):
+        # Exactly half a turn apart: both ways round are equally short.
+        other = slerp(q0, -q1, t)
+        if min(np.abs(got - other).max(), np.abs(got + other).max()) <= atol:
+            return
     same_rotation(got, want, atol=atol, inputs=inputs, hint=hint,
                   picture=_slerp_picture(student, q0, q1))
 
@@ -274,9 +280,12 @@ def slerp_ends(student, pair, t):
 def slerp_random(student, pair, t):
     q0, q1 = pair
     _check_slerp(student, q0, q1, t)
-    got = as_array(student.quat_slerp(q0, q1, t), shape=(4,))
-    want = Slerp([0.0, 1.0], Rotation.concatenate([scipy_rotation(q0), scipy_rotation(q1)]))([t])
-    same_rotation(got, wxyz(want[0]), atol=SLERP_ATOL, what="the interpolated rotation (SciPy)")
+    if abs(np.dot(q0, q1)) > 1e-6:  # SciPy picks a way round at a half turn; so may the student
+        got = as_array(student.quat_slerp(q0, q1, t), shape=(4,))
+        want = Slerp([0.0, 1.0], Rotation.concatenate([scipy_rotation(q0),
+                                                       scipy_rotation(q1)]))([t])
+        same_rotation(got, wxyz(want[0]), atol=SLERP_ATOL, inputs=dict(q0=q0, q1=q1, t=t),
+                      what="the interpolated rotation (SciPy)")
 
 
 @checks.test("quat_slerp", weight=1, name="the short way round when q0 . q1 < 0")
