@@ -140,7 +140,7 @@ def finished(out: Path, entry: Entry, exercise_id: str, key: bytes) -> dict | No
 
 
 def grade_one(student: str, path: str | None, problem: str, exercise_id: str, out: str,
-              checks_dirs, key: bytes) -> dict:
+              checks_dirs, key: bytes, limits=None) -> dict:
     """Grade one student and write their files; return the grades.csv row
     record. Runs in a worker process."""
     from toon3d.grade import report, runner
@@ -149,7 +149,8 @@ def grade_one(student: str, path: str | None, problem: str, exercise_id: str, ou
     if problem:
         result = runner.failed_result(exercise_id, student, problem)
     else:
-        result = runner.grade(path, exercise_id, checks_dirs=checks_dirs)
+        result = runner.grade(path, exercise_id, checks_dirs=checks_dirs,
+                              **({"limits": limits} if limits else {}))
     folder = Path(out) / student
     folder.mkdir(parents=True, exist_ok=True)
     write_atomic(folder / "results.json", json.dumps(report.gradescope(result), indent=1))
@@ -219,7 +220,7 @@ class Progress:
 
 
 def grade_class(targets, exercise_id: str, out: str | Path, jobs: int = 1, checks_dirs=(),
-                progress: bool = True) -> dict:
+                progress: bool = True, limits=None) -> dict:
     """Grade every submission in ``targets`` into ``out``; return
     ``{"graded": n, "resumed": n, "rows": {student: record}}``."""
     from toon3d import book
@@ -243,7 +244,7 @@ def grade_class(targets, exercise_id: str, out: str | Path, jobs: int = 1, check
     if bar:
         bar.done = resumed
     args = [(e.student, str(e.path) if e.path else None, e.problem, exercise_id, str(out),
-             tuple(map(str, checks_dirs)), key) for e in todo]
+             tuple(map(str, checks_dirs)), key, limits) for e in todo]
 
     def finish(record):
         rows[record["student"]] = record

@@ -241,9 +241,8 @@ def _slerp_picture(student, q0, q1):
         ts = np.linspace(0.0, 1.0, 21)
         got = np.stack([as_array(student.quat_slerp(q0, q1, float(t)), shape=(4,)) for t in ts])
         want = np.stack([slerp(q0, q1, t) for t in ts])
-        # Show the student's curve on the expected sign, so that -q is not a difference.
-        flip = np.sum(got * want, axis=-1, keepdims=True) < 0
-        got = np.where(flip, -got, got)
+        if np.dot(got[0], want[0]) < 0:  # -q is the same rotation: draw it on q's side
+            got = -got
         return pictures.curves(ts, want, got, xlabel="t", labels=list("wxyz"),
                                title="quat_slerp(q0, q1, t): expected (dashed) and yours")
     return draw
