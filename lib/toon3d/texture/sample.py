@@ -1,0 +1,147 @@
+"""Reading colours out of a texture: nearest, bilinear and mip-mapped
+(trilinear) sampling, with repeat or clamp wrapping.
+
+Book: chapter 4 ("OpenGL lighting and textures") sets OpenGL's GL_NEAREST,
+GL_LINEAR and GL_LINEAR_MIPMAP_LINEAR filters; chapter 6 maps textures on
+the character. Here they are written out so you can see (and differentiate)
+what the graphics card does.
+
+Conventions: an image is float ``(H, W, C)`` (see
+:func:`toon3d.texture.to_float`); ``uv = (0, 0)`` is the bottom-left corner
+of the image and ``(1, 1)`` the top-right; texel ``(row i, column j)`` covers
+``u in [j, j + 1) / W`` and ``v in (H - 1 - i, H - i] / H``, so its centre is
+at ``((j + 0.5) / W, 1 - (i + 0.5) / H)``. Everything broadcasts over the
+leading axes of ``uv`` and is jittable; bilinear sampling is differentiable
+in both the uvs and the image (nearest is piecewise constant: its gradient
+with respect to uv is zero).
+"""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from toon3d._checks import as_float, trailing
+
+WRAPS = ("repeat", "clamp")
+
+
+def _image(image):
+    image = as_float(image, "image")
+    if image.ndim != 3:
+        raise ValueError(f"image must have shape (H, W, C); got {image.shape} "
+                         "(toon3d.texture.to_float makes one from read_image's pixels)")
+    return image
+
+
+def _wrap(i, n, wrap):
+    if wrap == "repeat":
+        return i % n
+    if wrap == "clamp":
+        return jnp.clip(i, 0, n - 1)
+    raise ValueError(f"wrap must be one of {WRAPS}; got {wrap!r}")
+
+
+def texel_coordinates(uv, height: int, width: int):
+    """Continuous texel coordinates ``(x, y)``: column and row, with texel
+    centres at integers (x = u W - 1/2, y = (1 - v) H - 1/2)."""
+    uv = trailing(uv, (2,), "uv")
+    return uv[..., 0] * width - 0.5, (1.0 - uv[..., 1]) * height - 0.5
+
+
+def sample_nearest(image, uv, wrap: str = "repeat"):
+    """The colour of the texel that contains each uv (GL_NEAREST).
+
+    Args:
+      image: ``(H, W, C)`` float. uv: ``(..., 2)``.
+      wrap: ``"repeat"`` (tile the texture) or ``"clamp"`` (extend its edges).
+    Returns:
+      ``(..., C)``.
+    """
+    image = _image(image)
+    h, w = image.shape[:2]
+    x, y = texel_coordinates(uv, h, w)
+    j = _wrap(jnp.floor(x + 0.5).astype(jnp.int32), w, wrap)
+    i = _wrap(jnp.floor(y + 0.5).astype(jnp.int32), h, wrap)
+    return image[i, j]
+
+
+def sample_bilinear(image, uv, wrap: str = "repeat"):
+    """The colour interpolated from the 4 texel centres around each uv (GL_LINEAR).
+
+    With ``fx, fy`` the fractional position between the centres,
+    ``c = (1-fy)((1-fx) c00 + fx c01) + fy((1-fx) c10 + fx c11)``.
+    """
+    image = _image(image)
+    h, w = image.shape[:2]
+    x, y = texel_coordinates(uv, h, w)
+    x0, y0 = jnp.floor(x), jnp.floor(y)
+    fx, fy = (x - x0)[..., None], (y - y0)[..., None]
+    j0, i0 = x0.astype(jnp.int32), y0.astype(jnp.int32)
+    j = (_wrap(j0, w, wrap), _wrap(j0 + 1, w, wrap))
+    i = (_wrap(i0, h, wrap), _wrap(i0 + 1, h, wrap))
+    top = (1 - fx) * image[i[0], j[0]] + fx * image[i[0], j[1]]
+    bottom = (1 - fx) * image[i[1], j[0]] + fx * image[i[1], j[1]]
+    return (1 - fy) * top + fy * bottom
+
+
+def mipmap(image, levels: int | None = None) -> tuple:
+    """The mip-map pyramid: the image, then each level half the size of the
+    one before, every texel the mean of the 2 x 2 texels under it (a box
+    filter, what ``glGenerateMipmap`` does), down to 1 x 1.
+
+    An odd size is first padded by repeating its last row or column, so
+    every level covers the whole texture. Not jittable over the number of
+    levels (it is fixed by the image's shape).
+
+    Returns:
+      a tuple of ``(H_k, W_k, C)`` arrays, ``H_k = ceil(H / 2^k)``.
+    """
+    image = _image(image)
+    n = levels if levels is not None else 1 + int(np.ceil(np.log2(max(image.shape[:2]))))
+    out = [image]
+    for _ in range(n - 1):
+        a = out[-1]
+        h, w = a.shape[:2]
+        if h == 1 and w == 1:
+            break
+        a = jnp.pad(a, ((0, h % 2), (0, w % 2), (0, 0)), mode="edge")
+        h2, w2 = a.shape[0] // 2, a.shape[1] // 2
+        out.append(a.reshape(h2, 2, w2, 2, -1).mean(axis=(1, 3)))
+    return tuple(out)
+
+
+def level_of_detail(duv_dx, duv_dy, height: int, width: int):
+    """The mip level for a pixel whose uv changes by ``duv_dx`` and ``duv_dy``
+    (``(..., 2)`` each) per screen pixel: ``log2`` of the longer footprint
+    side in texels (OpenGL's formula), 0 when the texture is magnified."""
+    dx = trailing(duv_dx, (2,), "duv_dx") * jnp.asarray([width, height], float)
+    dy = trailing(duv_dy, (2,), "duv_dy") * jnp.asarray([width, height], float)
+    rho2 = jnp.maximum(jnp.sum(dx * dx, -1), jnp.sum(dy * dy, -1))
+    return jnp.maximum(0.5 * jnp.log2(jnp.maximum(rho2, 1.0)), 0.0)
+
+
+def sample_mipmap(pyramid, uv, lod, wrap: str = "repeat"):
+    """Trilinear sampling (GL_LINEAR_MIPMAP_LINEAR): bilinear in the two
+    levels either side of ``lod``, blended by its fraction.
+
+    Args:
+      pyramid: the tuple from :func:`mipmap`.
+      uv: ``(..., 2)``. lod: ``(...)`` level of detail (0 = full size),
+        clamped to the pyramid.
+    Returns:
+      ``(..., C)``; differentiable in uv, lod (between levels) and the pyramid.
+    """
+    uv = trailing(uv, (2,), "uv")
+    lod = jnp.clip(as_float(lod, "lod"), 0.0, len(pyramid) - 1.0)
+    lod = jnp.broadcast_to(lod, uv.shape[:-1])
+    samples = jnp.stack([sample_bilinear(level, uv, wrap) for level in pyramid])  # (L, ..., C)
+    k = jnp.clip(jnp.floor(lod).astype(jnp.int32), 0, len(pyramid) - 1)
+    k1 = jnp.minimum(k + 1, len(pyramid) - 1)
+    t = (lod - k)[..., None]
+    pick = jax.vmap(lambda s, a, b: (s[a], s[b]), in_axes=(1, 0, 0))
+    flat = samples.reshape(len(pyramid), -1, samples.shape[-1])
+    lo, hi = pick(flat, k.reshape(-1), k1.reshape(-1))
+    shape = uv.shape[:-1] + (samples.shape[-1],)
+    return (1 - t) * lo.reshape(shape) + t * hi.reshape(shape)
