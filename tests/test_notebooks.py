@@ -45,3 +45,24 @@ def test_notebook_executes(path):
 def test_committed_notebooks_have_no_outputs(path):
     nb = notebooks.read(ROOT / path)
     assert not notebooks.has_outputs(nb), f"{path}: strip outputs before committing"
+
+
+def percent_sources():
+    return sorted((ROOT / "tools" / "notebooks").glob("*.py"))
+
+
+@pytest.mark.parametrize("source", percent_sources(), ids=lambda p: p.stem)
+def test_notebook_matches_its_percent_source(source):
+    """Where a notebook is written as a percent-format script (tools/notebooks/),
+    the committed .ipynb is exactly what tools/py2nb.py makes of it."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("py2nb", ROOT / "tools" / "py2nb.py")
+    py2nb = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(py2nb)
+    matches = [p for d in ("chapters", "solutions") for p in (ROOT / d).glob(f"{source.stem}.ipynb")]
+    assert matches, f"{source.name} has no notebook in chapters/ or solutions/"
+    want = py2nb.convert(source.read_text(encoding="utf-8"))
+    got = notebooks.read(matches[0])
+    assert [(c.cell_type, c.source) for c in got.cells] == [(c.cell_type, c.source) for c in want.cells], \
+        f"{matches[0].name} differs from {source.name}: run tools/py2nb.py"

@@ -44,8 +44,10 @@ def screen(points, faces=None, *, width, height, labels=None, facing=None, ax=No
     if faces is not None:
         for i, f in enumerate(np.asarray(faces)):
             front = facing is None or bool(np.asarray(facing)[i])
-            ax.add_patch(Polygon(pts[f], closed=True, fill=front, alpha=0.35 if front else 1.0,
-                                 ec="k", fc="steelblue", ls="-" if front else ":"))
+            # Back faces dotted underneath, front faces filled on top.
+            ax.add_patch(Polygon(pts[f], closed=True, fill=front, ec="k", lw=1.5 if front else 1,
+                                 fc=(0.27, 0.51, 0.71, 0.35), ls="-" if front else ":",
+                                 zorder=2 if front else 1))
     ax.plot(pts[:, 0], pts[:, 1], "ko", ms=4)
     for i, name in enumerate(labels or []):
         ax.annotate(name, pts[i], xytext=(4, -4), textcoords="offset points")

@@ -93,7 +93,7 @@ def room(boxes, *, size=(16.0, 10.0, 14.0), box_size=2.0, labels=None, camera=No
     p.add_mesh(pv.Plane(center=(0, sy / 2, sz / 2), direction=(1, 0, 0), i_size=sz, j_size=sy),
                color="gainsboro", opacity=0.5)
     for axis, colour in zip(np.eye(3), ("red", "green", "blue")):
-        p.add_mesh(pv.Arrow((0, 0, 0), axis, scale=max(size) * 0.8, tip_length=0.05,
+        p.add_mesh(pv.Arrow(start=(0, 0, 0), direction=axis, scale=max(size) * 0.8, tip_length=0.05,
                             shaft_radius=0.004, tip_radius=0.012), color=colour)
     palette = ["steelblue", "darkorange", "seagreen", "purple"]
     for i, b in enumerate(np.atleast_2d(np.asarray(boxes, dtype=float))):
