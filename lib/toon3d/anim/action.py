@@ -125,12 +125,17 @@ def _about_x(angle):
     return quat.from_axis_angle(jnp.array([1.0, 0.0, 0.0]), jnp.asarray(angle))
 
 
-def walk_rotations(skeleton: Skeleton, names=None, keys=WALK_KEYS):
-    """Joint rotations ``(8, J, 4)`` of the walk's key poses."""
+def walk_rotations(skeleton: Skeleton, names=None, keys=WALK_KEYS, arm_rest: float = 0.0):
+    """Joint rotations ``(8, J, 4)`` of the walk's key poses.
+
+    ``arm_rest`` turns the arms down from their bind pose first (radians
+    about z for the left arm, mirrored for the right): 0 for a character
+    bound with its arms hanging, about -1.3 for one bound in a T-pose.
+    """
     names = {**WALK_JOINTS, **(names or {})}
     n = len(keys["hip"])
-    rot = np.tile(np.array([1.0, 0.0, 0.0, 0.0]), (n, skeleton.n_joints, 1))
-    rot = jnp.asarray(rot)
+    rot = jnp.asarray(np.tile(np.array([1.0, 0.0, 0.0, 0.0]), (n, skeleton.n_joints, 1)))
+    x_axis = jnp.array([1.0, 0.0, 0.0])
     for side, shift in (("l", 0), ("r", n // 2)):
         hip = np.roll(keys["hip"], shift)
         knee = np.roll(keys["knee"], shift)
@@ -141,16 +146,22 @@ def walk_rotations(skeleton: Skeleton, names=None, keys=WALK_KEYS):
         # Keep the foot level with the ground, then add the ankle's own motion.
         rot = rot.at[:, skeleton.index(names[f"{side}_foot"])].set(
             _about_x(hip - knee + ankle))
-        other = "r" if side == "l" else "l"
-        arm_swing = 0.5 * np.roll(keys["hip"], (n // 2 if other == "r" else 0))
-        rot = rot.at[:, skeleton.index(names[f"{other}_upper_arm"])].set(_about_x(-arm_swing))
-        rot = rot.at[:, skeleton.index(names[f"{other}_forearm"])].set(
-            _about_x(-0.25 - 0.15 * np.maximum(arm_swing, 0.0)))
+        # Each arm swings with the opposite leg.
+        swing = 0.5 * np.roll(keys["hip"], n // 2 + shift)
+        rest = quat.from_axis_angle(jnp.array([0.0, 0.0, 1.0]),
+                                    jnp.asarray(arm_rest if side == "l" else -arm_rest))
+        upper = quat.multiply(_about_x(-swing), jnp.broadcast_to(rest, (n, 4)))
+        rot = rot.at[:, skeleton.index(names[f"{side}_upper_arm"])].set(upper)
+        # The elbow bends about the upper arm's own version of the world x axis.
+        elbow_axis = quat.rotate(quat.conjugate(rest), x_axis)
+        bend = -0.25 - 0.15 * np.maximum(swing, 0.0)
+        rot = rot.at[:, skeleton.index(names[f"{side}_forearm"])].set(
+            quat.from_axis_angle(jnp.broadcast_to(elbow_axis, (n, 3)), jnp.asarray(bend)))
     return rot
 
 
 def walk_cycle(skeleton: Skeleton, period: float = 1.1, names=None, method="squad",
-               cyclic: bool = True) -> Action:
+               cyclic: bool = True, arm_rest: float = 0.0) -> Action:
     """A looping walk: eight key poses per cycle, a bob of the hips, and a
     forward speed matched to the legs.
 
@@ -163,7 +174,7 @@ def walk_cycle(skeleton: Skeleton, period: float = 1.1, names=None, method="squa
     names = {**WALK_JOINTS, **(names or {})}
     n = len(WALK_KEYS["hip"])
     times = jnp.arange(n) * (period / n)
-    rot = walk_rotations(skeleton, names)
+    rot = walk_rotations(skeleton, names, arm_rest=arm_rest)
     bob = jnp.asarray(WALK_KEYS["bob"])
     root = jnp.stack([jnp.zeros(n), bob, jnp.zeros(n)], axis=1)
     world = forward_kinematics(skeleton, rot, root)

@@ -15,8 +15,9 @@ linear-blend skinning run through the same code:
 
 :class:`Character` is the small interface chapters 7-9 use: a mesh, a
 skeleton, who owns each point and the influences. :func:`box_character` is
-a jointed character of boxes; :func:`from_mesh_character` binds the chapter 5
-low-polygon humanoid when :mod:`toon3d.mesh` provides it.
+a jointed character of boxes (small, for tests);
+:func:`humanoid_character` binds the chapter 5 low-polygon humanoid, the
+running example of chapters 7-9.
 """
 
 from __future__ import annotations
@@ -262,20 +263,59 @@ def cylinder_character(length: float = 2.0, radius: float = 0.25, rings: int = 2
                      owner=owner, joints=joints, weights=weights)
 
 
-def from_mesh_character(mesh_character, k: int = 4, falloff: float = 0.05) -> Character:
-    """Bind a chapter 5 character (points, faces, named parts with joint
-    locations) as a :class:`Character`, with :func:`envelope_weights`.
+def shared_points(polygons, point_owner, polygon_owner):
+    """The book's shared points of a single mesh: a point used by polygons of
+    another control object than its own is shared with that one.
 
-    ``mesh_character`` needs ``points (V, 3)``, ``faces``, ``joint_names``,
-    ``joint_parents`` and ``joint_positions (J, 3)``; if it also has ``part``
-    ``(V,)`` (the joint index owning each point) that is the owner, otherwise
-    the nearest bone owns each point.
+    Args:
+      polygons: ``(F, k)`` point indices (``-1`` pads a shorter polygon).
+      point_owner: ``(V,)`` control object of each point.
+      polygon_owner: ``(F,)`` control object of each polygon.
+    Returns:
+      ``(V,)`` the neighbour each point is shared with, or ``-1``.
     """
-    skel = make_skeleton(mesh_character.joint_names, mesh_character.joint_parents,
-                         jnp.asarray(mesh_character.joint_positions, dtype=float))
-    points = jnp.asarray(mesh_character.points, dtype=float)
-    joints, weights = envelope_weights(points, skel, k=k, falloff=falloff)
-    owner = getattr(mesh_character, "part", None)
-    owner = joints[:, 0] if owner is None else np.asarray(owner, np.int32)
-    return Character(points=points, faces=np.asarray(mesh_character.faces), skeleton=skel,
-                     owner=owner, joints=joints, weights=weights)
+    polygons = np.asarray(polygons)
+    point_owner = np.asarray(point_owner)
+    shared = -np.ones(len(point_owner), dtype=np.int32)
+    for f, poly in enumerate(polygons):
+        for v in poly[poly >= 0]:
+            other = polygon_owner[f]
+            if other != point_owner[v] and shared[v] < 0:
+                shared[v] = other
+    return shared
+
+
+#: The walk's joint names on the chapter 5 humanoid (see :data:`toon3d.anim.WALK_JOINTS`).
+HUMANOID_WALK_NAMES = dict(pelvis="pelvis", spine="spine", l_thigh="hip_l", l_shin="knee_l",
+                           l_foot="ankle_l", r_thigh="hip_r", r_shin="knee_r", r_foot="ankle_r",
+                           l_upper_arm="shoulder_l", l_forearm="elbow_l",
+                           r_upper_arm="shoulder_r", r_forearm="elbow_r")
+
+
+def humanoid_character(influences: str = "shared", k: int = 4,
+                       falloff: float = 0.05) -> Character:
+    """The chapter 5 low-polygon humanoid (:func:`toon3d.mesh.humanoid`)
+    bound to its skeleton: each point owned by its part's joint, and the
+    points where two parts meet shared between their joints (the book's
+    method), or ``influences="envelope"`` for :func:`envelope_weights`.
+    Faces are triangles. Host NumPy, built once.
+    """
+    from toon3d import mesh as mesh_module
+
+    ch = mesh_module.humanoid()
+    names = mesh_module.JOINTS
+    skel = make_skeleton(names, [int(p) for p in ch.parent_indices(names)],
+                         jnp.asarray(ch.joint_array(names), dtype=float))
+    part_owner = np.array([names.index(ch.part_joint[p]) for p in ch.parts], dtype=np.int32)
+    owner = part_owner[ch.point_part()]
+    polygons = np.asarray(ch.mesh.polygons)
+    shared = shared_points(polygons, owner, part_owner[np.asarray(ch.polygon_part)])
+    points = jnp.asarray(ch.mesh.points, dtype=float)
+    if influences == "shared":
+        joints, weights = shared_influences(owner, shared)
+    elif influences == "envelope":
+        joints, weights = envelope_weights(points, skel, k=k, falloff=falloff)
+    else:
+        raise ValueError(f"influences must be 'shared' or 'envelope'; got {influences!r}")
+    return Character(points=points, faces=ch.mesh.triangles(), skeleton=skel, owner=owner,
+                     joints=joints, weights=weights)
