@@ -1,0 +1,35 @@
+"""Rasterisation, chapter 2: lines, clipping, filled triangles, and the
+vectorised and differentiable ways of doing the same.
+
+- :mod:`~toon3d.raster.lines`: Bresenham's line, one (``bresenham``) or many
+  (``lines_pixels``) at a time.
+- :mod:`~toon3d.raster.clip`: outcodes and Cohen-Sutherland clipping.
+- :mod:`~toon3d.raster.scanline`: the book's scanline triangles (flat,
+  Gouraud, textured), top-left fill rule; :mod:`~toon3d.raster.fill`, many
+  at once.
+- :mod:`~toon3d.raster.zbuffer`: the vectorised JAX z-buffer rasteriser.
+- :mod:`~toon3d.raster.soft`: the differentiable soft rasteriser.
+- :mod:`~toon3d.raster.as_printed`: the book's routines as printed, bugs
+  included, for the errata.
+"""
+
+from toon3d.raster.binning import BufferOverflow
+from toon3d.raster.clip import (ABOVE, BELOW, LEFT, REGION_CODES, RIGHT, and_table, clip_line,
+                                clip_line_pixels, clip_steps, draw_line, outcode)
+from toon3d.raster.fill import triangles_pixels, triangles_spans
+from toon3d.raster.lines import bresenham, line_pixel, line_steps, lines_pixels, tie_steps
+from toon3d.raster.scanline import (coverage_counts, interpolate_triangle, is_front_facing, paint,
+                                    polygon_pixels, sample_nearest, screen_cross, shaded_triangle,
+                                    split_triangle, textured_triangle, triangle_pixels,
+                                    triangle_spans)
+from toon3d.raster.zbuffer import Fragments, coverage, rasterize, shade_flat, shade_gouraud
+
+__all__ = [
+    "ABOVE", "BELOW", "LEFT", "REGION_CODES", "RIGHT", "BufferOverflow", "Fragments", "and_table",
+    "bresenham", "clip_line", "clip_line_pixels", "clip_steps", "coverage", "coverage_counts",
+    "draw_line", "interpolate_triangle", "is_front_facing", "line_pixel", "line_steps",
+    "lines_pixels", "outcode", "paint", "polygon_pixels", "rasterize", "sample_nearest",
+    "screen_cross", "shade_flat", "shade_gouraud", "shaded_triangle", "split_triangle",
+    "textured_triangle", "tie_steps", "triangle_pixels", "triangle_spans", "triangles_pixels",
+    "triangles_spans",
+]

@@ -1,0 +1,202 @@
+"""Bresenham's line: which pixels a straight line from one pixel to another lights.
+
+Pixel centres sit at integer coordinates; x grows to the right and y grows
+down the screen, as on the book's canvas.
+
+Two layers, proved equal by the tests:
+
+- :func:`bresenham`, the book's way: one line, an integer loop with an error
+  term ``d`` (no division, no floating point), both ends drawn;
+- :func:`lines_pixels`, the fast way: many lines at once, every pixel from a
+  closed formula, vectorised.
+
+The rule. Along the longer ("major") axis a line of ``n`` steps visits
+``n + 1`` pixels, one per column (or row). At step ``k`` the exact line is at
+``k * a / n`` along the shorter ("minor") axis (``a`` its length), and the
+pixel is that value rounded to the nearest integer. Only the rounding of an
+exact half is a choice:
+
+- ``ties="start"`` (default, the book's ``d > dx`` test): a half rounds back
+  towards the start point;
+- ``ties="end"`` (scikit-image's ``skimage.draw.line``, test ``d >= 0``): a
+  half rounds on, towards the end point.
+
+Both are correct Bresenham lines; they differ only at exact half-pixel ties,
+which happen when ``2 k a`` is an odd multiple of ``n``. Neither is symmetric:
+drawing a line backwards swaps which pixels win the ties.
+
+Book: ch. 2, pp. 23-25 (``CCanvas::DrawLine``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+TIES = ("start", "end")
+
+
+def _check_ties(ties: str) -> None:
+    if ties not in TIES:
+        raise ValueError(f"ties must be one of {TIES}; got {ties!r}")
+
+
+def _as_int(v, name: str) -> int:
+    if isinstance(v, (bool, np.bool_)):
+        raise TypeError(f"{name} must be an integer; got {v!r}")
+    if isinstance(v, (int, np.integer)):
+        return int(v)
+    if isinstance(v, (float, np.floating)) and float(v).is_integer():
+        return int(v)
+    raise TypeError(f"{name} must be an integer pixel coordinate; got {v!r}")
+
+
+def bresenham(x0: int, y0: int, x1: int, y1: int, *, ties: str = "start") -> np.ndarray:
+    """The pixels of the line from (x0, y0) to (x1, y1), both ends included.
+
+    Integer arithmetic only; all eight octants; a single point when the ends
+    coincide. ``ties`` chooses how exact half-pixel ties round (module
+    docstring); the default is the book's.
+
+    Returns:
+      ``(N, 2)`` int64 array of (x, y), from (x0, y0) to (x1, y1), where
+      ``N = max(|x1 - x0|, |y1 - y0|) + 1``.
+
+    Book: ch. 2, pp. 23-25. The printed loop stops one pixel short of the end;
+    this one does not (see errata).
+    """
+    _check_ties(ties)
+    x0, y0, x1, y1 = (_as_int(v, n) for v, n in ((x0, "x0"), (y0, "y0"), (x1, "x1"), (y1, "y1")))
+    dx, dy = abs(x1 - x0), abs(y1 - y0)
+    xinc = 1 if x1 >= x0 else -1
+    yinc = 1 if y1 >= y0 else -1
+    x, y = x0, y0
+    pixels = [(x, y)]
+    # d measures, in units of 1/(2 * major), how far the true line has drifted
+    # from the pixel row (or column) we are on; step the minor axis once it
+    # passes half a pixel.
+    d = 0
+    if dy < dx:                       # x is the major axis
+        for _ in range(dx):
+            x += xinc
+            d += 2 * dy
+            if d > dx or (ties == "end" and d == dx):
+                y += yinc
+                d -= 2 * dx
+            pixels.append((x, y))
+    else:                             # y is the major axis (and the diagonal)
+        for _ in range(dy):
+            y += yinc
+            d += 2 * dx
+            if d > dy or (ties == "end" and d == dy):
+                x += xinc
+                d -= 2 * dy
+            pixels.append((x, y))
+    return np.array(pixels, dtype=np.int64)
+
+
+def line_steps(segments) -> np.ndarray:
+    """Steps along the major axis of each segment: ``max(|dx|, |dy|)``.
+
+    Args:
+      segments: ``(N, 4)`` integers ``x0, y0, x1, y1``.
+    """
+    s = _segments(segments)
+    return np.maximum(np.abs(s[:, 2] - s[:, 0]), np.abs(s[:, 3] - s[:, 1]))
+
+
+def _segments(segments) -> np.ndarray:
+    s = np.asarray(segments)
+    if s.ndim != 2 or s.shape[1] != 4:
+        raise ValueError(f"segments must have shape (N, 4) (x0, y0, x1, y1); got {s.shape}")
+    if not np.issubdtype(s.dtype, np.integer):
+        if s.size and not np.all(np.isfinite(s) & (s == np.round(s))):
+            raise TypeError(f"segments must hold integer pixel coordinates; got dtype {s.dtype}")
+        s = s.astype(np.int64)
+    return s.astype(np.int64, copy=False)
+
+
+def line_pixel(segments, k, *, ties: str = "start") -> np.ndarray:
+    """Pixel number ``k`` (0 = start) of each segment, by formula, not by loop.
+
+    The minor-axis offset is ``k * a / n`` rounded to the nearest integer, with
+    the tie rule of :func:`bresenham`; in integers, ``(2 k a + n - 1) // (2 n)``
+    rounds halves down (``"start"``) and ``(2 k a + n) // (2 n)`` rounds them
+    up (``"end"``).
+
+    Args:
+      segments: ``(N, 4)`` integers; k: integers broadcastable to ``(N,)``.
+
+    Returns:
+      ``(N, 2)`` int64 (x, y).
+    """
+    _check_ties(ties)
+    s = _segments(segments)
+    k = np.broadcast_to(np.asarray(k, dtype=np.int64), s.shape[:1])
+    dx, dy = s[:, 2] - s[:, 0], s[:, 3] - s[:, 1]
+    n, a = np.maximum(abs(dx), abs(dy)), np.minimum(abs(dx), abs(dy))
+    bias = n - 1 if ties == "start" else n
+    minor = (2 * k * a + bias) // np.maximum(2 * n, 1)
+    # np.sign is 0 for a zero delta, which is what a point or an axis line needs.
+    x_major = abs(dy) < abs(dx)
+    x = s[:, 0] + np.sign(dx) * np.where(x_major, k, minor)
+    y = s[:, 1] + np.sign(dy) * np.where(x_major, minor, k)
+    return np.stack([x, y], axis=-1)
+
+
+def lines_pixels(segments, *, ties: str = "start") -> tuple[np.ndarray, np.ndarray]:
+    """The pixels of many lines at once, the same as :func:`bresenham` per line.
+
+    Args:
+      segments: ``(N, 4)`` integers ``x0, y0, x1, y1``.
+      ties: as for :func:`bresenham`.
+
+    Returns:
+      ``(pixels, segment)``: ``(M, 2)`` int64 (x, y) and ``(M,)`` int64 index
+      of the segment each pixel belongs to. Pixels are grouped by segment, in
+      segment order, each segment's from its start to its end; ``M`` is the
+      sum of ``steps + 1``.
+
+    Vectorised NumPy on the host: the output size depends on the data, so
+    this is not jittable.
+    """
+    _check_ties(ties)
+    s = _segments(segments)
+    count = line_steps(s) + 1
+    total = int(count.sum())
+    if total >= 2 ** 31:
+        raise ValueError(f"{total} pixels is too many for one call; split the segments")
+    # int32 keeps the per-pixel arrays small: every pixel is a handful of
+    # passes over memory, so bytes, not arithmetic, set the speed.
+    seg = np.repeat(np.arange(len(s), dtype=np.int32), count)
+    start = np.cumsum(count) - count
+    k = np.arange(total, dtype=np.int32) - np.repeat(start.astype(np.int32), count)
+    dx, dy = s[:, 2] - s[:, 0], s[:, 3] - s[:, 1]
+    n, a = np.maximum(abs(dx), abs(dy)), np.minimum(abs(dx), abs(dy))
+    x_major = abs(dy) < abs(dx)
+    bias = n - 1 if ties == "start" else n
+    if int(n.max(initial=0)) < 2 ** 14 and int(np.abs(s).max(initial=0)) < 2 ** 30:
+        # 2 k a + n < 2**31 and every coordinate fits: int32 arithmetic is exact.
+        per = lambda v: v.astype(np.int32)[seg]  # noqa: E731
+        kk = k
+    else:
+        per = lambda v: v.astype(np.int64)[seg]  # noqa: E731
+        kk = k.astype(np.int64)
+    minor = (2 * kk * per(a) + per(bias)) // per(np.maximum(2 * n, 1))
+    xm = x_major[seg]
+    out = np.empty((total, 2), dtype=np.int64)
+    out[:, 0] = per(s[:, 0]) + per(np.sign(dx)) * np.where(xm, kk, minor)
+    out[:, 1] = per(s[:, 1]) + per(np.sign(dy)) * np.where(xm, minor, kk)
+    return out, seg.astype(np.int64)
+
+
+def tie_steps(x0: int, y0: int, x1: int, y1: int) -> np.ndarray:
+    """The steps ``k`` of a line at which the true line passes exactly half-way
+    between two pixels (where ``ties`` matters): ``2 k a`` an odd multiple of
+    ``n``. Empty for most lines; never at the two ends."""
+    n = max(abs(x1 - x0), abs(y1 - y0))
+    a = min(abs(x1 - x0), abs(y1 - y0))
+    if n == 0:
+        return np.zeros(0, dtype=np.int64)
+    k = np.arange(n + 1)
+    r = (2 * k * a) % (2 * n)
+    return k[r == n]
