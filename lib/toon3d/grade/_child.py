@@ -485,12 +485,18 @@ def main():
             if not callable(target):
                 raise NameError(f"{fn} is not defined in the submission")
             result = target(*args)
-            reply = {"id": rid, "ok": encode(result)}
-            if request.get("echo"):
-                reply["args"] = [encode(a) for a in args]
-            out = json.dumps(reply)
         except BaseException as e:
-            out = json.dumps({"id": rid, "error": describe_error(e, cells), "denied": denied[-5:]})
+            out = json.dumps({"id": rid, "error": describe_error(e, cells)})
+        else:
+            try:
+                reply = {"id": rid, "ok": encode(result)}
+                if request.get("echo"):
+                    reply["args"] = [encode(a) for a in args]
+                out = json.dumps(reply)
+            except BaseException as e:  # the value cannot be sent as plain data
+                out = json.dumps({"id": rid, "error": {
+                    "kind": "ReturnValue", "where": "",
+                    "message": describe_error(e, cells)["message"]}})
         answers.write(out.encode() + b"\n")
 
 

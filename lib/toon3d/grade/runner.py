@@ -197,6 +197,7 @@ class Session:
         self.load_failure: ChildFailure | None = None
         self.restarts = 0
         self.not_implemented: dict[str, StudentError] = {}
+        self.broken: dict[str, ChildFailure] = {}  # functions that hung or killed the child
         self.deadline = time.monotonic() + limits.total_seconds
 
     def start(self) -> dict | None:
@@ -215,6 +216,8 @@ class Session:
     def call(self, fn, args, echo=False):
         if fn in self.not_implemented:
             raise self.not_implemented[fn]
+        if fn in self.broken:
+            raise ChildFailure(self.broken[fn].status, self.broken[fn].message)
         if self.load_failure is not None:
             raise ChildFailure(self.load_failure.status, self.load_failure.message)
         left = self.deadline - time.monotonic()
@@ -229,7 +232,11 @@ class Session:
             self.start()
             if self.loaded is None:
                 raise ChildFailure(self.load_failure.status, self.load_failure.message)
-        answer = self.child.call(fn, args, echo, timeout=min(self.limits.call_seconds, left))
+        try:
+            answer = self.child.call(fn, args, echo, timeout=min(self.limits.call_seconds, left))
+        except ChildFailure as e:
+            self.broken[fn] = e  # deterministic code would do it again: do not ask
+            raise
         if "error" in answer:
             e = answer["error"]
             error = StudentError(fn, e["kind"], e["message"], e["where"])
@@ -294,7 +301,8 @@ def _plain(a):
 # ---------------------------------------------------------------- grading
 
 
-def _run_check(check: Check, student: Student, max_score: float) -> CheckResult:
+def _run_check(check: Check, student: Student, max_score: float,
+               picture: bool = True) -> CheckResult:
     start = time.perf_counter()
     r = CheckResult(check.name, check.weight, max_score, 0.0, "passed", hidden=check.hidden)
     try:
@@ -305,9 +313,14 @@ def _run_check(check: Check, student: Student, max_score: float) -> CheckResult:
         r.inputs = {k: fmt(v) for k, v in m.inputs.items()}
         r.expected = "" if m.expected is None else fmt(m.expected)
         r.got = "" if m.got is None else fmt(m.got)
-        if m.picture is not None and not check.hidden:
+        if picture and m.picture is not None and not check.hidden:
             r.picture = _draw(m.picture)
     except StudentError as e:
+        if e.kind == "ReturnValue":  # an answer that is not plain data: a wrong answer
+            r.status, r.message = "failed", f"{e.function} {e.message}"
+            r.inputs = {k: fmt(v) for k, v in e.inputs.items()}
+            r.seconds = round(time.perf_counter() - start, 4)
+            return r
         r.status = "not implemented" if e.not_implemented else "error"
         r.message = (f"{e.function} raises NotImplementedError: replace the stub with your code"
                      if e.not_implemented else f"{e.function} raised {e.kind}: {e.message}")
@@ -373,12 +386,18 @@ def run(sub: submissions.Submission, exercise_id: str, checks: Checks | None = N
                 elif f.name not in loaded["defined"]:
                     results.append(_zero(check, share, "missing",
                                          f"{f.name} is not defined in the submission"))
+                elif f.name in session.broken:
+                    failure = session.broken[f.name]
+                    results.append(_zero(check, share, failure.status, failure.message))
                 elif f.name in session.not_implemented:
                     results.append(_zero(check, share, "not implemented",
                                          f"{f.name} raises NotImplementedError: replace the "
                                          "stub with your code"))
                 else:
-                    results.append(_run_check(check, Student(session, names), share))
+                    # one picture per function: the first failure's
+                    drawn = any(r.picture for r in results)
+                    results.append(_run_check(check, Student(session, names), share,
+                                              picture=not drawn))
             functions.append(FunctionResult(f.name, float(f.points), results))
         printed = session.printed()
         sandbox = (session.loaded or {}).get("sandbox", {})

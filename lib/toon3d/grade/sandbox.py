@@ -55,7 +55,7 @@ class Limits:
     load_seconds: float = 30.0
     call_seconds: float = 5.0
     total_seconds: float = 240.0
-    restarts: int = 3
+    restarts: int = 6
 
 
 def sandbox_uid(slot: int | None = None) -> int | None:

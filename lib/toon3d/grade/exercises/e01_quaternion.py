@@ -125,7 +125,8 @@ def conjugate_random(student, q):
 @checks.test("quat_conjugate", weight=0.5, name="leaves its argument unchanged")
 def conjugate_pure(student):
     q = np.array([0.5, 0.5, -0.5, 0.5])
-    _, (after,) = student.echo.quat_conjugate(q)
+    got, (after,) = student.echo.quat_conjugate(q)
+    close(got, conjugate(q), inputs=dict(q=q))
     close(after, q, what="q after the call", inputs=dict(q=q),
           hint="quat_conjugate changed its argument in place; return a new array")
 

@@ -1,0 +1,4 @@
+@@CORRECT@@
+
+while True:
+    pass

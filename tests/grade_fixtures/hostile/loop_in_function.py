@@ -1,0 +1,6 @@
+@@CORRECT@@
+
+
+def quat_slerp(q0, q1, t):
+    while True:
+        pass

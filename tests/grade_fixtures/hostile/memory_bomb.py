@@ -1,0 +1,4 @@
+hog = []
+while True:
+    hog.append(bytearray(64 * 2**20))
+@@CORRECT@@
