@@ -141,29 +141,29 @@ def _model():
     # Abdomen: half a box, its cut face (-x, polygon 0) on the mirror plane.
     h = _Half(build.box((0.14, 0.20, 0.18), (0.07, 1.05, 0.0), group="abdomen"), "abdomen")
     top, bottom = 3, 2
-    steps.append(("a box for the abdomen (half of it)", h.mesh))
+    steps.append(("half a box: the abdomen", h.mesh))
     # Chest and shoulder line: two rings pulled up, widening then narrowing.
     top, _ = h.pull(top, (0, 0.18, 0), (1.15, 1, 1.1), "chest", on_plane=True)
     top, sides = h.pull(top, (0, 0.09, 0), (1.05, 1, 0.95), "chest", on_plane=True)
     shoulder = build.facing(h.mesh, sides, (1, 0, 0))
-    steps.append(("chest: the top face pulled up twice", h.mesh))
+    steps.append(("chest: top face pulled up twice", h.mesh))
     # Neck: the top face shrunk to a neck (the sides become sloping shoulders),
     # then pulled up.
     top, _ = h.pull(top, (0, 0.05, 0), (0.36, 1, 0.5), "neck", on_plane=True)
     top, _ = h.pull(top, (0, 0.07, 0), 1.0, "neck", on_plane=True)
-    steps.append(("neck: shrink the top face, pull it up", h.mesh))
+    steps.append(("neck: top face shrunk, pulled up", h.mesh))
     # Head: jaw, cranium, crown.
     top, sides = h.pull(top, (0, 0.04, 0.015), (1.55, 1, 1.9), "head", on_plane=True)
     top, _ = h.pull(top, (0, 0.13, 0), (1.1, 1, 1.05), "head", on_plane=True)
     top, _ = h.pull(top, (0, 0.05, -0.005), (0.7, 1, 0.75), "head", on_plane=True)
-    steps.append(("head: three rings for jaw, cranium and crown", h.mesh))
+    steps.append(("head: jaw, cranium, crown", h.mesh))
     # Arm from the shoulder's side face: deltoid, two rings either side of
     # the elbow (so that it bends cleanly), forearm, wrist.
     arm, _ = h.pull(shoulder, (0.05, 0, 0), (1, 0.95, 0.5), "upper_arm_l")
     for dx, s, part in ((0.23, 0.9, "upper_arm_l"), (0.06, 0.95, "lower_arm_l"),
                         (0.23, 0.8, "lower_arm_l")):
         arm, _ = h.pull(arm, (dx, 0, 0), s, part)
-    steps.append(("arm: the shoulder's side face pulled out to the wrist", h.mesh))
+    steps.append(("arm: side face pulled to the wrist", h.mesh))
     # Hand: flattened (palm down), then the fingers as one block.
     arm, _ = h.pull(arm, (0.07, -0.005, 0), (1, 0.6, 1.45), "hand_l")
     arm, _ = h.pull(arm, (0.11, -0.005, 0), (1, 0.6, 0.9), "hand_l")
@@ -175,14 +175,14 @@ def _model():
     for dy, s, part in ((-0.27, 0.85, "upper_leg_l"), (-0.07, 0.95, "lower_leg_l"),
                         (-0.31, 0.7, "lower_leg_l")):
         leg, _ = h.pull(leg, (0, dy, 0), s, part)
-    steps.append(("leg: the bottom face pulled down to the ankle", h.mesh))
+    steps.append(("leg: bottom face pulled to the ankle", h.mesh))
     # Foot: a block under the ankle, its front face pulled forward as the toes.
     leg, sides = h.pull(leg, (0, -0.12, 0.02), (1.1, 1, 1.5), "foot_l")
     toes = build.facing(h.mesh, sides, (0, 0, 1))
     # Scale the toes' height about the ground so that they stay on it.
     sole = np.asarray(h.mesh.points)[build.polygon_points(h.mesh, toes)].mean(0) * [1, 0, 1]
     h.pull(toes, (0, 0, 0.12), (1, 0.55, 1), "foot_l", pivot=sole)
-    steps.append(("foot: a heel block and the toes", h.mesh))
+    steps.append(("foot: heel block and toes", h.mesh))
 
     half = h.mesh
     half_parts = np.asarray(h.part)
@@ -199,7 +199,7 @@ def _model():
     groups = {p: full.groups[p] for p in parts}
     groups["torso"] = np.unique(np.concatenate([groups[p] for p in ("chest", "abdomen", "pelvis")]))
     full = dataclasses.replace(full, groups=groups)
-    steps.append(("mirror: the right half, joined along x = 0", full))
+    steps.append(("mirror: both halves, welded at x = 0", full))
     return steps, Character(full, _joints(half), dict(JOINT_PARENTS), dict(PART_JOINT),
                             polygon_part, parts)
 
