@@ -65,7 +65,7 @@ class CheckResult:
         if self.passed:
             return head
         if self.hidden and not reveal_hidden:
-            return head + " (a hidden check: its inputs are not shown)"
+            return head + "\n  a hidden check: its inputs and values are not shown"
         lines = [head]
         if self.message:
             lines.append(f"  {self.message}")
