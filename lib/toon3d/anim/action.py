@@ -92,11 +92,11 @@ def seam_jump(fn, period, eps: float = 1e-7):
     from the right at ``0`` (velocities by forward-mode autodiff)."""
     period = float(period)
     left, right = period * (1 - eps), period * eps
-    f = lambda x: jnp.ravel(fn(x))  # noqa: E731
-    value = jnp.max(jnp.abs(f(jnp.asarray(left)) - f(jnp.asarray(right))))
-    velocity = jnp.max(jnp.abs(jax.jacfwd(f)(jnp.asarray(left))
-                               - jax.jacfwd(f)(jnp.asarray(right))))
-    return value, velocity
+    f = jax.jit(lambda x: jnp.ravel(fn(x)))
+    df = jax.jit(jax.jacfwd(f))
+    both = jnp.asarray([left, right])
+    values, rates = jax.vmap(f)(both), jax.vmap(df)(both)
+    return jnp.max(jnp.abs(values[0] - values[1])), jnp.max(jnp.abs(rates[0] - rates[1]))
 
 
 # --- a walk cycle for a two-legged character ---
