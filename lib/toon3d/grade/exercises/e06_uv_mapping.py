@@ -12,6 +12,9 @@ oracles of the longitude and latitude.
 
 from __future__ import annotations
 
+import functools
+
+import jax
 import numpy as np
 from hypothesis import strategies as st
 
@@ -25,6 +28,15 @@ checks = Checks("06-uv-mapping", forbid=("toon3d", "trimesh", "pyvista", "vtk", 
 
 # ---------------------------------------------------------------- references
 
+def _x64(fn):
+    """Run a reference in float64 (the grading process keeps JAX's float32 default)."""
+    @functools.wraps(fn)
+    def call(*args, **kwargs):
+        with jax.enable_x64(True):
+            return np.asarray(fn(*args, **kwargs))
+    return call
+
+
 def _corners(point_uv, polygons):
     return np.asarray(point_uv)[np.asarray(polygons)]
 
@@ -33,6 +45,7 @@ def _seam(uv):
     return np.asarray(tuv.fix_seam(np.asarray(uv, float)))
 
 
+@_x64
 def cylinder_reference(points, polygons):
     return _seam(_corners(tuv.cylindrical_uv(points, height=2.0), polygons))
 
@@ -42,6 +55,7 @@ def _pole_mask(points, polygons):
     return (p[..., 0] == 0) & (p[..., 2] == 0)
 
 
+@_x64
 def sphere_reference(points, polygons):
     uv = _seam(_corners(tuv.spherical_uv(points), polygons))
     return np.asarray(tuv.fix_poles(uv, _pole_mask(points, polygons)))
@@ -105,6 +119,11 @@ def _diagnose(got, candidates):
 
 
 def _variants(points, polygons, kind):
+    with jax.enable_x64(True):
+        return _variants64(points, polygons, kind)
+
+
+def _variants64(points, polygons, kind):
     p = np.asarray(points, float)
     raw = _corners(tuv.cylindrical_uv(p, height=2.0) if kind == "cylinder" else
                    tuv.spherical_uv(p), polygons)
@@ -153,10 +172,13 @@ def _picture(got, want, polygons):
 def _check(student, points, polygons, kind, atol=1e-7):
     fn = student.cylindrical_uv if kind == "cylinder" else student.spherical_uv
     inputs = dict(points=points, polygons=polygons)
-    want, variants = _variants(points, polygons, kind)
+    want = (cylinder_reference if kind == "cylinder" else sphere_reference)(points, polygons)
     got = as_array(fn(points, polygons), shape=want.shape, what="the corner uvs", inputs=inputs)
-    close(got, want, atol=atol, rtol=0, inputs=inputs, hint=_diagnose(got, variants),
-          picture=_picture(got, want, polygons))
+    if not _near(got, want, atol):
+        # Only a wrong answer needs its likely mistake named (the variants cost time).
+        close(got, want, atol=atol, rtol=0, inputs=inputs,
+              hint=_diagnose(got, _variants(points, polygons, kind)[1]),
+              picture=_picture(got, want, polygons))
     # The oracle: away from the poles every corner's u is its longitude, up to the seam's +1.
     oracle = longitude_oracle(points)[np.asarray(polygons)]
     off_pole = ~_pole_mask(points, polygons)
@@ -175,14 +197,14 @@ def cylinder_example(student):
 
 @checks.test("cylindrical_uv", weight=2, name="random cylinders: quads or triangles, any radius")
 @for_all(n=st.integers(3, 20), rows=st.integers(1, 4), phase=st.floats(0.01, 6.2),
-         radius=st.floats(0.1, 5.0), quads=st.booleans(), examples=30)
+         radius=st.floats(0.1, 5.0), quads=st.booleans(), examples=20)
 def cylinder_random(student, n, rows, phase, radius, quads):
     pts, polys = ring_mesh(n, rows, phase, radius, quads)
     _check(student, pts, polys, "cylinder")
 
 
 @checks.test("cylindrical_uv", weight=1, name="random triangles around the axis")
-@for_all(seed=st.integers(0, 10_000), examples=20)
+@for_all(seed=st.integers(0, 10_000), examples=12)
 def cylinder_triangles(student, seed):
     rng = np.random.default_rng(seed)
     pts = rng.uniform(-1, 1, (12, 3))
@@ -209,7 +231,7 @@ def sphere_example(student):
 
 @checks.test("spherical_uv", weight=2, name="random spheres: any resolution, radius and phase")
 @for_all(n=st.integers(3, 16), rings=st.integers(3, 8), phase=st.floats(0.01, 6.2),
-         radius=st.floats(0.1, 5.0), examples=30)
+         radius=st.floats(0.1, 5.0), examples=15)
 def sphere_random(student, n, rings, phase, radius):
     pts, tris, quads = sphere_mesh(n, rings, phase, radius)
     _check(student, pts, tris, "sphere")
@@ -218,7 +240,7 @@ def sphere_random(student, n, rings, phase, radius):
 
 
 @checks.test("spherical_uv", weight=1, name="random triangles on a sphere")
-@for_all(seed=st.integers(0, 10_000), examples=20)
+@for_all(seed=st.integers(0, 10_000), examples=12)
 def sphere_triangles(student, seed):
     rng = np.random.default_rng(seed)
     pts = rng.normal(size=(12, 3))

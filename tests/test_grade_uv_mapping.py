@@ -1,0 +1,100 @@
+"""The grader on exercise 06-uv-mapping: the solution gets full marks, the
+generated stub 0, and typical wrong versions land in between with feedback
+that names the mistake. The checks' references agree with an oracle."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from toon3d import book, notebooks
+from toon3d.grade import grade, grade_source
+from toon3d.grade.exercises import e06_uv_mapping as E
+
+ROOT = Path(__file__).resolve().parents[1]
+SOLUTION = ROOT / "solutions" / "06-uv-mapping.ipynb"
+STUB = ROOT / "exercises" / "06-uv-mapping.ipynb"
+
+pytestmark = pytest.mark.xdist_group("grade")
+
+
+def solution_code() -> str:
+    cells = [c.source for c in notebooks.read(SOLUTION).cells
+             if c.cell_type == "code" and "check(" not in c.source]
+    return "\n\n".join(cells)
+
+
+CORRECT = solution_code()
+
+
+def test_solution_gets_full_marks():
+    r = grade(SOLUTION, "06-uv-mapping")
+    assert r.max_score == book.load().exercise("06-uv-mapping").max_score == 6
+    failing = [c.feedback() for f in r.functions for c in f.checks if not c.passed]
+    assert r.score == 6, failing
+
+
+def test_stub_gets_zero_and_says_not_implemented():
+    r = grade(STUB, "06-uv-mapping")
+    assert r.score == 0
+    for f in r.functions:
+        assert f.status == "not implemented", f.feedback()
+
+
+# Two mistakes per submission, one in each function (each grading run costs
+# a sandbox): (old, new) replacements and the words each function's feedback
+# must contain.
+WRONG = {
+    "no seam fix; no pole fix": (
+        [("return fix_seam(uv)", "return uv"),
+         ("mean_u[:, None], uv[..., 0])", "uv[..., 0], uv[..., 0])")],
+        ("seam is not handled", "poles are not handled")),
+    "atan2(z, x); v linear in y": (
+        [("u = (0.5 + np.arctan2(p[:, 0], p[:, 2]) / (2 * np.pi)) % 1.0\n    v = (p",
+          "u = (0.5 + np.arctan2(p[:, 2], p[:, 0]) / (2 * np.pi)) % 1.0\n    v = (p"),
+         ("np.arcsin(np.clip(p[:, 1] / np.linalg.norm(p, axis=1), -1.0, 1.0)) / np.pi",
+          "0.5 * p[:, 1] / np.linalg.norm(p, axis=1)")],
+        ("wrong axis", "must be the latitude")),
+    "v = y; u the wrong way round": (
+        [("v = (p[:, 1] + 1.0) / 2.0", "v = p[:, 1]"),
+         ("u = (0.5 + np.arctan2(p[:, 0], p[:, 2]) / (2 * np.pi)) % 1.0\n    v = 0.5",
+          "u = (0.5 + np.arctan2(-p[:, 0], p[:, 2]) / (2 * np.pi)) % 1.0\n    v = 0.5")],
+        ("(y + 1) / 2", "wrong way round")),
+}
+
+
+@pytest.mark.parametrize("mistakes", WRONG)
+def test_wrong_versions_land_in_between_with_a_reason(mistakes):
+    edits, (cyl_words, sph_words) = WRONG[mistakes]
+    code = CORRECT
+    for old, new in edits:
+        assert old in code, f"solution changed: {old!r} not in it"
+        code = code.replace(old, new, 1)
+    r = grade_source(code, "06-uv-mapping")
+    assert 0 < r.score < r.max_score, r.table()
+    for name, words in (("cylindrical_uv", cyl_words), ("spherical_uv", sph_words)):
+        f = r.function(name)
+        assert f.score < f.points, r.table()
+        assert words in f.feedback(), f.feedback()
+        assert any(c.inputs for c in f.checks if not c.passed), "the failing input is reported"
+
+
+def test_references_agree_with_the_oracle_and_handle_poles():
+    pts, tris, quads = E.sphere_mesh(8, 4, 0.2, 2.0)
+    for polys in (tris, quads):
+        uv = E.sphere_reference(pts, polys)
+        pole = E._pole_mask(pts, polys)
+        oracle = E.longitude_oracle(pts)[polys]
+        np.testing.assert_allclose(np.exp(2j * np.pi * uv[..., 0])[~pole],
+                                   np.exp(2j * np.pi * oracle)[~pole], atol=1e-12)
+        r = np.linalg.norm(pts, axis=1)
+        np.testing.assert_allclose(uv[..., 1], (0.5 + np.arcsin(pts[:, 1] / r) / np.pi)[polys],
+                                   atol=1e-12)
+        spread = uv[..., 0].max(-1) - uv[..., 0].min(-1)
+        assert np.all(spread < 0.5)  # no polygon straddles the seam any more
+    pts, quads = E.ring_mesh(8, 2, np.pi / 8, 1.0)
+    uv = E.cylinder_reference(pts, quads)
+    np.testing.assert_allclose(uv[..., 1], ((pts[:, 1] + 1) / 2)[quads], atol=1e-12)
+    assert uv.dtype == np.float64
