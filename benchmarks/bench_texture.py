@@ -1,0 +1,103 @@
+"""toon3d's own BMP and TGA decoders against scikit-image and imageio, on
+every shared BMP/TGA image and on two large run-length encoded files,
+measured in the same run.
+
+    .venv/bin/python -m benchmarks bench_texture
+
+Goal (issue 5): ratio >= 1x, i.e. toon3d.texture.read_image at least as fast
+as the peers (both of which decode BMP and TGA through Pillow's C code).
+Each reader opens and reads the file itself, so every time includes the
+file read. The ratio is peer time / toon3d time (> 1: toon3d is faster).
+"""
+
+from __future__ import annotations
+
+import io
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+IMAGES = Path(__file__).resolve().parents[2] / "shared" / "data" / "images"
+
+
+def best_of(f, repeats=15):
+    """The fastest of ``repeats`` runs of ``f()``, in seconds (after one warm-up)."""
+    f()
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def large_rle_files(folder: Path) -> list[Path]:
+    """A 1024 x 1024 RLE8 BMP (written here, Pillow cannot) and a Pillow RLE TGA."""
+    from PIL import Image
+
+    rng = np.random.default_rng(0)
+    # Stripes of random lengths: runs of 1-40 pixels, the texture of a painted image.
+    runs = rng.integers(1, 40, 1024 * 1024 // 10)
+    values = np.repeat(rng.integers(0, 256, len(runs)), runs)[:1024 * 1024].reshape(1024, 1024)
+    stream = bytearray()
+    for row in values[::-1]:
+        edges = np.flatnonzero(np.diff(row)) + 1
+        starts = np.r_[0, edges]
+        lengths = np.diff(np.r_[starts, 1024])
+        for s, n in zip(starts.tolist(), lengths.tolist()):
+            while n:
+                k = min(n, 255)
+                stream += bytes([k, row[s]])
+                n -= k
+        stream += b"\0\0"
+    stream += b"\0\1"
+    palette = b"".join(bytes([i, 255 - i, (7 * i) % 256, 0]) for i in range(256))
+    dib = np.array([40, 1024, 1024], "<i4").tobytes() + np.array([1, 8], "<u2").tobytes() + \
+        np.array([1, len(stream), 2835, 2835, 256, 0], "<u4").tobytes()
+    offset = 14 + 40 + 1024
+    head = b"BM" + np.array([offset + len(stream), 0, offset], "<u4").tobytes()
+    bmp = folder / "rle8_1024.bmp"
+    bmp.write_bytes(head + dib + palette + bytes(stream))
+    tga = folder / "rle_1024.tga"
+    rgb = np.stack([values, values[::-1], values.T], -1).astype(np.uint8)
+    Image.fromarray(rgb).save(tga, compression="tga_rle")
+    return [bmp, tga]
+
+
+def main():
+    import imageio.v3 as iio
+    import skimage.io
+
+    from toon3d.texture import read_image
+
+    if not IMAGES.is_dir():
+        raise SystemExit(f"shared images missing: expected {IMAGES}")
+    files = sorted(p for p in IMAGES.iterdir() if p.suffix.lower() in (".bmp", ".tga"))
+    with tempfile.TemporaryDirectory() as tmp:
+        files += large_rle_files(Path(tmp))
+        print(f"{'file':28s} {'toon3d':>9s} {'skimage':>9s} {'imageio':>9s}  ratio vs skimage, imageio")
+        ratios = []
+        for path in files:
+            ours = read_image(path)
+            theirs = np.asarray(iio.imread(path))
+            if theirs.dtype == bool:
+                theirs = theirs.astype(np.uint8) * 255
+            assert ours.shape[:2] == theirs.shape[:2], path.name
+            t_ours = best_of(lambda: read_image(path))
+            t_sk = best_of(lambda: skimage.io.imread(path))
+            t_io = best_of(lambda: iio.imread(path))
+            ratios.append((t_sk / t_ours, t_io / t_ours))
+            print(f"{path.name:28s} {t_ours * 1e6:7.0f}us {t_sk * 1e6:7.0f}us {t_io * 1e6:7.0f}us"
+                  f"  {t_sk / t_ours:5.2f}x {t_io / t_ours:5.2f}x")
+    r = np.array(ratios)
+    gmean = np.exp(np.log(r).mean(axis=0))
+    print(f"geometric mean ratio: {gmean[0]:.2f}x vs scikit-image, {gmean[1]:.2f}x vs imageio "
+          f"(goal >= 1x); worst {r.min(axis=0)[0]:.2f}x, {r.min(axis=0)[1]:.2f}x")
+    print("rasteriser frames/s for the textured character: not measured - toon3d.raster's "
+          "textured z-buffer renderer has not landed in main yet")
+
+
+if __name__ == "__main__":
+    main()
