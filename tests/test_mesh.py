@@ -302,3 +302,20 @@ def test_obj_quads_and_groups(tmp_path):
 def test_write_gltf_rejects_other_suffixes(tmp_path):
     with pytest.raises(ValueError, match=r"end in .gltf or .glb; got 'x.fbx'"):
         M.write_gltf(M.box(), tmp_path / "x.fbx")
+
+
+@pytest.mark.parametrize("make, n_points, n_polygons", [
+    (lambda: M.cylinder(8, 2), 8 * 3 + 2, 8 * 2 + 16),
+    (lambda: M.uv_sphere(10, 5), 10 * 4 + 2, 10 * 3 + 20),
+])
+def test_cylinder_and_sphere_are_closed_and_face_out(make, n_points, n_polygons):
+    m = make()
+    assert (m.n_points, m.n_polygons) == (n_points, n_polygons)
+    assert M.is_closed(m) and M.euler_characteristic(m) == 2
+    assert signed_volume(m) > 0
+
+
+def test_sphere_volume_converges():
+    v = [signed_volume(M.uv_sphere(n, n // 2)) for n in (8, 32, 128)]
+    err = np.abs(np.array(v) - 4 / 3 * np.pi)
+    assert err[0] > err[1] > err[2] and err[2] < 5e-3  # inscribed: O(1/n^2) short

@@ -196,3 +196,52 @@ def _add_to_group(groups, name, indices):
         old = np.asarray(groups.get(name, np.zeros(0, np.int32)))
         groups[name] = np.unique(np.concatenate([old, np.asarray(indices)])).astype(np.int32)
     return groups
+
+
+def cylinder(segments: int = 12, rows: int = 1, *, radius: float = 1.0, height: float = 2.0,
+             caps: bool = True, phase: float | None = None) -> Mesh:
+    """A cylinder round the y axis, centred on the origin: ``segments`` columns
+    of quads in ``rows`` bands, closed by two polygon fans of triangles.
+
+    ``phase`` turns the columns (default half a column, so that no column
+    edge lies exactly on the texture seam behind, at -z).
+    """
+    if segments < 3 or rows < 1:
+        raise ValueError(f"a cylinder needs segments >= 3 and rows >= 1; got {segments}, {rows}")
+    phase = np.pi / segments if phase is None else phase
+    ang = phase + 2 * np.pi * np.arange(segments) / segments
+    ys = np.linspace(-height / 2, height / 2, rows + 1)
+    pts = [[radius * np.sin(a), y, radius * np.cos(a)] for y in ys for a in ang]
+    n = segments
+    polys = [[r * n + i, r * n + (i + 1) % n, (r + 1) * n + (i + 1) % n, (r + 1) * n + i]
+             for r in range(rows) for i in range(n)]
+    if caps:
+        bottom, top = len(pts), len(pts) + 1
+        pts += [[0.0, -height / 2, 0.0], [0.0, height / 2, 0.0]]
+        polys += [[bottom, (i + 1) % n, i] for i in range(n)]
+        polys += [[rows * n + i, rows * n + (i + 1) % n, top] for i in range(n)]
+    return from_polygons(np.array(pts), polys)
+
+
+def uv_sphere(segments: int = 16, rings: int = 8, *, radius: float = 1.0,
+              phase: float | None = None) -> Mesh:
+    """A latitude-longitude sphere: quads between ``rings - 1`` rings of
+    ``segments`` points, triangle fans into the two poles (points exactly on
+    the y axis). ``phase`` as for :func:`cylinder`."""
+    if segments < 3 or rings < 2:
+        raise ValueError(f"a sphere needs segments >= 3 and rings >= 2; got {segments}, {rings}")
+    phase = np.pi / segments if phase is None else phase
+    ang = phase + 2 * np.pi * np.arange(segments) / segments
+    lats = np.pi * (np.arange(1, rings) / rings - 0.5)
+    n = segments
+    pts = [[0.0, -radius, 0.0]]
+    pts += [[radius * np.cos(t) * np.sin(a), radius * np.sin(t), radius * np.cos(t) * np.cos(a)]
+            for t in lats for a in ang]
+    pts.append([0.0, radius, 0.0])
+    top = len(pts) - 1
+    polys = [[0, 1 + (i + 1) % n, 1 + i] for i in range(n)]
+    polys += [[1 + r * n + i, 1 + r * n + (i + 1) % n, 1 + (r + 1) * n + (i + 1) % n,
+               1 + (r + 1) * n + i] for r in range(rings - 2) for i in range(n)]
+    last = 1 + (rings - 2) * n
+    polys += [[last + i, last + (i + 1) % n, top] for i in range(n)]
+    return from_polygons(np.array(pts), polys)
