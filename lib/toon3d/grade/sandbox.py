@@ -52,7 +52,7 @@ class Limits:
     cpu_seconds: int = 60
     memory_mb: int = 1024
     output_bytes: int = 1 << 20
-    load_seconds: float = 30.0
+    load_seconds: float = 10.0
     call_seconds: float = 5.0
     total_seconds: float = 240.0
     restarts: int = 6
