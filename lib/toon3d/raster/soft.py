@@ -53,34 +53,29 @@ def cutoff_radius(sigma: float, cutoff: float = CUTOFF) -> float:
     return math.sqrt(sigma * math.log((1.0 - cutoff) / cutoff))
 
 
-def _segment_d2(px, py, a, b):
-    """Squared distance from points to segments a-b (broadcast, last axis x/y)."""
-    e = b - a
-    rx, ry = px - a[..., 0], py - a[..., 1]
-    ee = e[..., 0] ** 2 + e[..., 1] ** 2
-    # A zero-length edge (coincident vertices) gives t = 0: distance to a.
-    t = jnp.clip((rx * e[..., 0] + ry * e[..., 1]) / jnp.where(ee > 0, ee, 1.0), 0.0, 1.0)
-    return (rx - t * e[..., 0]) ** 2 + (ry - t * e[..., 1]) ** 2
-
-
 def _face_terms(px, py, tri, ztri):
-    """For pixel centres and triangles broadcast to a common ``(..., 3, 2)``:
-    (inside, squared distance to the boundary, depth at the closest point)."""
-    a, b, c = tri[..., 0, :], tri[..., 1, :], tri[..., 2, :]
-    d2 = jnp.minimum(jnp.minimum(_segment_d2(px, py, a, b), _segment_d2(px, py, b, c)),
-                     _segment_d2(px, py, c, a))
+    """For pixel centres ``(..., 1)`` and triangles ``(..., K, 3, 2)`` with
+    depths ``(..., K, 3)``: (inside, squared distance to the boundary, depth
+    at the closest point), each ``(..., K)``. The three edges a_i -> a_i+1 are
+    one axis, so the whole computation is a few array operations."""
+    a = tri
+    e = jnp.roll(tri, -1, axis=-2) - a                          # (..., K, 3, 2)
+    rx = px[..., None] - a[..., 0]
+    ry = py[..., None] - a[..., 1]
+    ee = e[..., 0] ** 2 + e[..., 1] ** 2
+    # Distance to each edge segment; a zero-length edge (coincident vertices)
+    # gives t = 0, the distance to its start.
+    t = jnp.clip((rx * e[..., 0] + ry * e[..., 1]) / jnp.where(ee > 0, ee, 1.0), 0.0, 1.0)
+    d2 = jnp.min((rx - t * e[..., 0]) ** 2 + (ry - t * e[..., 1]) ** 2, axis=-1)
     cross = screen_cross(tri)
     sgn = jax.lax.stop_gradient(jnp.sign(cross))
-
-    def edge(u, v):
-        return sgn * ((v[..., 0] - u[..., 0]) * (py - u[..., 1]) - (v[..., 1] - u[..., 1]) * (px - u[..., 0]))
-
-    e = jnp.stack([edge(b, c), edge(c, a), edge(a, b)], axis=-1)
-    inside = jnp.all(e > 0, axis=-1)
-    # Depth from barycentrics clamped to the triangle (SoftRas does the same),
-    # so that a face seen from outside takes its nearest edge's depth.
+    edge = sgn[..., None] * (e[..., 0] * ry - e[..., 1] * rx)   # > 0 inside, each edge
+    inside = jnp.all(edge > 0, axis=-1)
+    # Vertex i's barycentric weight is the edge opposite it: (1, 2, 0).
+    # Clamped to the triangle (as SoftRas does), so that a face seen from
+    # outside takes the depth of its nearest point.
     area = jnp.where(cross != 0, jnp.abs(cross), 1.0)
-    lam = jnp.clip(e / area[..., None], 0.0, 1.0)
+    lam = jnp.clip(jnp.roll(edge, -1, axis=-1) / area[..., None], 0.0, 1.0)
     lam = lam / jnp.maximum(jnp.sum(lam, axis=-1, keepdims=True), jnp.finfo(lam.dtype).eps)
     return inside, d2, jnp.sum(lam * ztri, axis=-1)
 
@@ -98,7 +93,7 @@ def _aggregate(inside, d2, depth, valid, colours, *, sigma, gamma, radius, backg
     top = jax.lax.stop_gradient(top)
     w = prob * jnp.exp(jnp.where(keep, logits, 0.0) - top[..., None])
     wb = jnp.exp(eps / gamma - top)
-    bg = jnp.asarray(background, colours.dtype)
+    bg = jnp.asarray(background, colours.dtype).reshape((1,) * wb.ndim + (3,))
     rgb = (jnp.sum(w[..., None] * colours, axis=-2) + wb[..., None] * bg) / (
         jnp.sum(w, axis=-1) + wb)[..., None]
     return jnp.concatenate([rgb, alpha[..., None]], axis=-1)
@@ -199,6 +194,26 @@ def soft_candidates(vertices, faces, height: int, width: int, *, sigma: float, k
     return cand
 
 
+def _params(z, dtype, *, sigma, gamma, background, depth_range, eps, cutoff):
+    """The soft stage's numbers as a pytree of arrays: traced, not static, so
+    that changing sigma or gamma does not recompile."""
+    dr = _depth_range(z, depth_range)
+    return dict(sigma=jnp.asarray(sigma, dtype), gamma=jnp.asarray(gamma, dtype),
+                radius=jnp.sqrt(jnp.asarray(sigma, dtype) * math.log((1.0 - cutoff) / cutoff)),
+                background=jnp.asarray(background, dtype),
+                depth_range=jnp.stack([jnp.asarray(dr[0], dtype), jnp.asarray(dr[1], dtype)]),
+                eps=jnp.asarray(eps, dtype))
+
+
+@jax.jit
+def _soft_core(xy, z, faces, col, cand, params):
+    height, width, _ = cand.shape
+    f = jnp.maximum(cand, 0)
+    px, py = _pixel_centres(height, width, xy.dtype)
+    inside, d2, depth = _face_terms(px[..., None], py[..., None], xy[faces[f]], z[faces[f]])
+    return _aggregate(inside, d2, depth, cand >= 0, col[f], **params)
+
+
 def soft_rasterize(vertices, faces, face_colours, candidates, *, sigma: float,
                    gamma: float = 1e-4, background=(0.0, 0.0, 0.0), depth_range=None,
                    eps: float = 1e-3, cutoff: float = CUTOFF) -> jax.Array:
@@ -217,20 +232,34 @@ def soft_rasterize(vertices, faces, face_colours, candidates, *, sigma: float,
       depth_range: ``(near, far)`` for normalising depth; default the
         vertices' range (not differentiated), widened by 1.
       eps: the background's normalised depth in the softmax.
+      cutoff: must be the value :func:`soft_candidates` used.
     """
     xy, z = _vertices(vertices)
     faces = _faces(faces, xy.shape[0])
     col = _check_colours(face_colours, faces.shape[0])
     cand = jnp.asarray(candidates)
-    if cand.ndim != 3:
-        raise ValueError(f"candidates must have shape (H, W, K); got {cand.shape}")
-    height, width, _ = cand.shape
-    f = jnp.maximum(cand, 0)
-    px, py = _pixel_centres(height, width, xy.dtype)
-    inside, d2, depth = _face_terms(px[..., None], py[..., None], xy[faces[f]], z[faces[f]])
-    return _aggregate(inside, d2, depth, cand >= 0, col[f], sigma=sigma, gamma=gamma,
-                      radius=cutoff_radius(sigma, cutoff), background=background,
-                      depth_range=_depth_range(z, depth_range), eps=eps)
+    if cand.ndim != 3 or not jnp.issubdtype(cand.dtype, jnp.integer):
+        raise ValueError(f"candidates must be an (H, W, K) integer array; got {cand.dtype} {cand.shape}")
+    params = _params(z, xy.dtype, sigma=sigma, gamma=gamma, background=background,
+                     depth_range=depth_range, eps=eps, cutoff=cutoff)
+    return _soft_core(xy, z, faces, col.astype(xy.dtype), cand, params)
+
+
+@partial(jax.jit, static_argnames=("height", "width", "rows_per_step"))
+def _dense_core(xy, z, faces, col, params, *, height, width, rows_per_step):
+    tri, ztri = xy[faces][None, None], z[faces][None, None]     # (1, 1, F, 3, ...)
+    xs = jnp.arange(width, dtype=xy.dtype)
+
+    @jax.checkpoint
+    def rows(y0):
+        py = (y0 + jnp.arange(rows_per_step, dtype=xy.dtype))[:, None, None]
+        px, py = jnp.broadcast_arrays(xs[None, :, None], py)
+        inside, d2, depth = _face_terms(px, py, tri, ztri)
+        return _aggregate(inside, d2, depth, jnp.ones(inside.shape, bool), col[None, None],
+                          **params)
+
+    out = jax.lax.map(rows, jnp.arange(0, height, rows_per_step, dtype=xy.dtype))
+    return out.reshape(height, width, 4)
 
 
 def soft_rasterize_dense(vertices, faces, face_colours, height: int, width: int, *,
@@ -246,28 +275,27 @@ def soft_rasterize_dense(vertices, faces, face_colours, height: int, width: int,
     col = _check_colours(face_colours, faces.shape[0])
     if height % rows_per_step:
         raise ValueError(f"rows_per_step ({rows_per_step}) must divide height ({height})")
-    tri, ztri = xy[faces][None, None], z[faces][None, None]     # (1, 1, F, 3, ...)
-    opts = dict(sigma=sigma, gamma=gamma, radius=cutoff_radius(sigma, cutoff),
-                background=background, depth_range=_depth_range(z, depth_range), eps=eps)
-    xs = jnp.arange(width, dtype=xy.dtype)
-
-    @jax.checkpoint
-    def rows(y0):
-        py = (y0 + jnp.arange(rows_per_step, dtype=xy.dtype))[:, None, None]
-        px = xs[None, :, None]
-        px, py = jnp.broadcast_arrays(px, py)
-        inside, d2, depth = _face_terms(px, py, tri, ztri)
-        valid = jnp.ones(inside.shape, bool)
-        return _aggregate(inside, d2, depth, valid, col[None, None], **opts)
-
-    starts = jnp.arange(0, height, rows_per_step, dtype=xy.dtype)
-    out = jax.lax.map(rows, starts)
-    return out.reshape(height, width, 4)
+    params = _params(z, xy.dtype, sigma=sigma, gamma=gamma, background=background,
+                     depth_range=depth_range, eps=eps, cutoff=cutoff)
+    return _dense_core(xy, z, faces, col.astype(xy.dtype), params, height=int(height),
+                       width=int(width), rows_per_step=int(rows_per_step))
 
 
 def silhouette_loss(image, target) -> jax.Array:
     """Mean squared difference of two RGBA images."""
     return jnp.mean((image - target) ** 2)
+
+
+@jax.jit
+def _fit_step(xy, z, state, cand, target, faces, colours, learning_rate, params):
+    import optax
+
+    def loss_fn(xy):
+        return silhouette_loss(_soft_core(xy, z, faces, colours, cand, params), target)
+
+    loss, g = jax.value_and_grad(loss_fn)(xy)
+    updates, state = optax.adam(learning_rate).update(g, state, xy)
+    return optax.apply_updates(xy, updates), state, loss
 
 
 def fit_vertices(target, vertices, faces, face_colours, *, steps: int = 200,
@@ -279,7 +307,8 @@ def fit_vertices(target, vertices, faces, face_colours, *, steps: int = 200,
 
     Each step re-runs the hard stage at the current vertices (outside the
     gradient), renders softly, and moves the x, y of every vertex down the
-    gradient of :func:`silhouette_loss`. Depths, if given, stay fixed.
+    gradient of :func:`silhouette_loss`. Depths, if given, stay fixed. The
+    compiled step is cached: a second fit of the same sizes starts at once.
 
     Args:
       target: ``(H, W, 4)`` RGBA image to match.
@@ -296,26 +325,15 @@ def fit_vertices(target, vertices, faces, face_colours, *, steps: int = 200,
     v = jnp.asarray(vertices, dtype=target.dtype)
     xy, z = v[:, :2], (v[:, 2] if v.shape[1] == 3 else jnp.zeros(v.shape[0], v.dtype))
     faces = _faces(faces, v.shape[0])
-    colours = jnp.asarray(face_colours, target.dtype)
-    dr = depth_range if depth_range is not None else _depth_range(z, None)
-    opt = optax.adam(learning_rate)
-
-    def loss_fn(xy, cand):
-        image = soft_rasterize(jnp.concatenate([xy, z[:, None]], 1), faces, colours, cand,
-                               sigma=sigma, gamma=gamma, background=background, depth_range=dr)
-        return silhouette_loss(image, target)
-
-    @jax.jit
-    def step(xy, state):
-        cand = soft_candidates(jnp.concatenate([xy, z[:, None]], 1), faces, height, width,
-                               sigma=sigma, k=k, max_faces_per_tile=max_faces_per_tile)
-        loss, g = jax.value_and_grad(loss_fn)(xy, cand)
-        updates, state = opt.update(g, state, xy)
-        return optax.apply_updates(xy, updates), state, loss
-
-    state = opt.init(xy)
+    colours = _check_colours(jnp.asarray(face_colours, target.dtype), faces.shape[0])
+    params = _params(z, target.dtype, sigma=sigma, gamma=gamma, background=background,
+                     depth_range=depth_range, eps=1e-3, cutoff=CUTOFF)
+    lr = jnp.asarray(learning_rate, target.dtype)
+    state = optax.adam(learning_rate).init(xy)
     losses = []
     for _ in range(steps):
-        xy, state, loss = step(xy, state)
+        cand = soft_candidates(jnp.concatenate([xy, z[:, None]], 1), faces, height, width,
+                               sigma=sigma, k=k, max_faces_per_tile=max_faces_per_tile)
+        xy, state, loss = _fit_step(xy, z, state, cand, target, faces, colours, lr, params)
         losses.append(loss)
     return xy, np.asarray(jnp.stack(losses))

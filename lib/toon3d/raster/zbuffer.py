@@ -12,12 +12,16 @@ that ``screen_cross > 0``, the edge a -> b of ``E_ab(p) = (b - a) x (p - a)``
 has the inside at ``E > 0``, and it is a top edge when ``dy == 0 and dx > 0``,
 a left edge when ``dy < 0``.
 
-Exactness. For vertices on the integer grid (and, in float64, on a grid of
-1/16 pixel) the edge functions are exact and the coverage equals
-:func:`~toon3d.raster.scanline.triangle_pixels` pixel for pixel. For
-arbitrary floats each edge is evaluated from its lexicographically smaller
-end, so the two triangles sharing it compute exactly opposite values: shared
-edges stay watertight even where rounding decides.
+Exactness. Vertices first snap to a grid of 1/16 pixel (:func:`snap`, as
+GPUs do with their sub-pixel precision). On that grid every product in an
+edge function is exact (in float64 for coordinates up to 2**22 pixels; in
+float32 for a 256-pixel extent, or for integer vertices up to 4096), so its
+sign is exact even when XLA fuses a multiply and a subtract into one FMA,
+and the coverage equals :func:`~toon3d.raster.scanline.triangle_pixels` of
+the snapped vertices pixel for pixel. Beyond that range each edge is still
+evaluated from its lexicographically smaller end, so the two triangles
+sharing it compute exactly opposite values: shared edges stay watertight
+even where rounding decides.
 
 Depth: smaller is nearer; equal depths go to the lower face index (faces are
 drawn in order and the test is "strictly nearer").
@@ -32,6 +36,15 @@ import jax
 import jax.numpy as jnp
 
 from toon3d.raster import binning
+
+
+#: Vertices snap to multiples of 1 / SUBPIXEL of a pixel.
+SUBPIXEL = 16
+
+
+def snap(xy):
+    """Round screen positions to the 1/16-pixel grid the rasteriser works on."""
+    return jnp.round(xy * SUBPIXEL) / SUBPIXEL
 
 
 class Fragments(NamedTuple):
@@ -115,6 +128,7 @@ def _tile_pixels(tile):
 
 @partial(jax.jit, static_argnames=("height", "width", "tile", "capacity", "cull_backfaces"))
 def _rasterize(xy, z, faces, *, height, width, tile, capacity, cull_backfaces):
+    xy = snap(xy)
     tri = xy[faces]                                              # (F, 3, 2)
     cross = screen_cross(tri)
     valid = cross != 0
@@ -165,6 +179,7 @@ def _rasterize(xy, z, faces, *, height, width, tile, capacity, cull_backfaces):
 
 @partial(jax.jit, static_argnames=("height", "width", "tile", "cull_backfaces"))
 def _max_tile_count(xy, faces, *, height, width, tile, cull_backfaces):
+    xy = snap(xy)
     tri = xy[faces]
     cross = screen_cross(tri)
     valid = (cross != 0) & ((cross < 0) if cull_backfaces else True)
@@ -179,7 +194,7 @@ def rasterize(vertices, faces, height: int, width: int, *, cull_backfaces: bool 
 
     Args:
       vertices: ``(V, 2)`` screen x, y (pixels, y down) or ``(V, 3)`` with a
-        depth (smaller is nearer).
+        depth (smaller is nearer). x and y snap to 1/16 pixel (:func:`snap`).
       faces: ``(F, 3)`` vertex indices.
       height, width: the image size.
       cull_backfaces: drop faces that run clockwise on screen.
