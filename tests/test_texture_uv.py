@@ -146,3 +146,34 @@ def test_pack_tiles_places_each_part_in_its_tile():
     # Tile 3 is bottom-right; its u range [0, 1.5] is squeezed to the tile's width.
     np.testing.assert_allclose(out[1], [[0.5 + 0.5 / 3, 0.25], [1.0, 0.25], [1.0, 0.5]])
     np.testing.assert_allclose(T.tile_spans(uv, jnp.array([0, 3]), 4), [1, 1, 1, 1.5])
+
+
+def test_character_atlas_keeps_each_part_in_its_tile():
+    hero = M.humanoid()
+    uv = T.character_uvs(hero)
+    assert uv.shape == (hero.mesh.n_polygons, 4, 2)
+    assert np.all((uv >= 0) & (uv <= 1))
+    col = np.floor(uv[..., 0] * T.paint.COLUMNS).astype(int)
+    row = np.floor((1 - uv[..., 1]) * T.paint.ROWS).astype(int)
+    tile = row * T.paint.COLUMNS + col
+    np.testing.assert_array_equal(tile, np.repeat(hero.polygon_part[:, None], 4, axis=1))
+    # Seams fixed: no polygon wraps the whole tile. An end cap round the axis (a hand's
+    # tip) spans three of its four quarter turns, 0.75 of the tile; side quads much less.
+    spread = np.ptp(uv[..., 0], axis=1) * T.paint.COLUMNS / (1 - 2 * 0.04)
+    assert spread.max() <= 0.75 + 1e-9
+    assert np.median(spread) < 0.2
+
+
+def test_painted_character_shows_a_face_in_front_and_hair_behind():
+    hero = M.humanoid()
+    m = hero.mesh.with_uvs(T.character_uvs(hero))
+    image = T.to_float(T.paint_character(hero, 256))
+    head = hero.parts.index("head")
+    normals = np.asarray(m.face_normals())
+    centres = T.sample_bilinear(image, np.asarray(m.uvs).mean(axis=1))
+    front = (hero.polygon_part == head) & (normals[:, 2] > 0.9)
+    back = (hero.polygon_part == head) & (normals[:, 2] < -0.9)
+    skin = np.array(hero.mesh.surfaces[0].colour)
+    assert front.any() and back.any()
+    assert np.abs(np.asarray(centres)[front] - skin).max(axis=1).min() < 0.1
+    assert np.all(np.asarray(centres)[back].mean(axis=1) < 0.35)  # dark hair

@@ -7,12 +7,14 @@ coordinates, sampling.
 - :mod:`toon3d.texture.uv`: planar, cylindrical, spherical and box
   projections, seams and poles, atlas packing.
 - :mod:`toon3d.texture.sample`: nearest, bilinear and mip-mapped sampling.
+- :mod:`toon3d.texture.paint`: procedural textures and the character's atlas.
 """
 
 from toon3d.texture.bmp import read_bmp
 from toon3d.texture.image import read_image, to_float
 from toon3d.texture.sample import (level_of_detail, mipmap, sample_bilinear, sample_mipmap,
                                    sample_nearest, texel_coordinates)
+from toon3d.texture.paint import character_uvs, checker, paint_character
 from toon3d.texture.tga import read_tga
 from toon3d.texture.uv import (box_uv, corner_uvs, cylindrical_uv, fix_poles, fix_seam,
                                pack_tiles, planar_uv, spherical_uv, tile_spans)
@@ -22,5 +24,5 @@ __all__ = [
     "planar_uv", "cylindrical_uv", "spherical_uv", "box_uv", "corner_uvs", "fix_seam",
     "fix_poles", "pack_tiles", "tile_spans",
     "sample_nearest", "sample_bilinear", "mipmap", "sample_mipmap", "level_of_detail",
-    "texel_coordinates",
+    "texel_coordinates", "checker", "character_uvs", "paint_character",
 ]

@@ -122,8 +122,8 @@ def show_textured(mesh, image, *, camera=CHARACTER, window_size=(480, 520), smoo
         image = (np.clip(image, 0, 1) * 255).astype(np.uint8)
     if image.ndim == 2:
         image = np.repeat(image[..., None], 3, axis=2)
-    # VTK's texture rows run bottom-up, like v.
-    tex = pv.Texture(np.ascontiguousarray(image[::-1]))
+    # pyvista turns the image's top row into v = 1 itself, as toon3d's uvs expect.
+    tex = pv.Texture(np.ascontiguousarray(image))
     tex.repeat = True
     p = plotter(window_size, camera)
     p.add_mesh(poly, texture=tex, smooth_shading=smooth, lighting=lighting)
