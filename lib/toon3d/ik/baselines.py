@@ -197,7 +197,10 @@ def two_bone(root, mid, end, target, pole=None):
     dist = jnp.linalg.norm(to_target, axis=-1)
     eps = 1e-9 * (a + b)
     d = jnp.clip(dist, jnp.abs(a - b) + eps, a + b - eps)
-    direction = to_target / jnp.maximum(dist, 1e-30)[..., None]
+    # A target on the root gives no direction: keep the leg's current one.
+    current = (end - root) / jnp.maximum(jnp.linalg.norm(end - root, axis=-1), 1e-30)[..., None]
+    direction = jnp.where((dist > eps)[..., None],
+                          to_target / jnp.maximum(dist, 1e-30)[..., None], current)
     cos_root = jnp.clip((a * a + d * d - b * b) / (2 * a * d), -1.0, 1.0)
     sin_root = jnp.sqrt(1.0 - cos_root * cos_root)
     bend = pole - root
