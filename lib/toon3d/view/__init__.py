@@ -11,6 +11,7 @@ from toon3d.view import backend as backend
 from toon3d.view import controls as controls
 from toon3d.view import images as images
 from toon3d.view import meshes as meshes
+from toon3d.view import pixels as pixels
 from toon3d.view import plots as plots
 from toon3d.view import scene as scene
 
