@@ -32,6 +32,7 @@ lab: $(STAMP)
 
 ## make bench: the benchmarks, each printing its ratio against its peer
 bench: $(STAMP)
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-build-isolation -c constraints.txt -e '.[bench]'
 	$(BIN)/python -m benchmarks
 
 ## make exercises: regenerate exercises/ from solutions/

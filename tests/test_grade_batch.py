@@ -25,7 +25,6 @@ CORRECT = (FIXTURES / "quaternion_correct.py").read_text()
 WRONG = CORRECT.replace("np.cross(v0, v1)", "np.cross(v1, v0)")
 TOON3D = Path(sys.executable).with_name("toon3d")
 
-pytestmark = pytest.mark.xdist_group("grade")
 
 
 def make_class(folder: Path) -> Path:

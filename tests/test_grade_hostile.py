@@ -27,7 +27,8 @@ CHECKS = Path(exercises.__file__).with_name("e01_quaternion.py")
 LIMITS = Limits(load_seconds=6, call_seconds=3, total_seconds=90, cpu_seconds=30,
                 memory_mb=384)
 
-pytestmark = [pytest.mark.xdist_group("grade"), pytest.mark.slow]
+# one batch for the whole module: keep its tests on one xdist worker
+pytestmark = [pytest.mark.xdist_group("grade-hostile"), pytest.mark.slow]
 
 # student -> (expected total, {function: expected score} for the ones that must be 0)
 ZERO = {f: 0 for f in ("quat_multiply", "quat_conjugate", "quat_rotate", "quat_to_matrix",
@@ -61,8 +62,8 @@ def render(text: str, out: Path, marker: Path) -> str:
             .replace("@@SOLUTION@@", str(ROOT / "solutions" / "01-quaternion.ipynb")))
 
 
-def sandbox_processes() -> list[str]:
-    """Processes of any sandbox uid, and stray `sleep 300`s, still alive."""
+def sandbox_processes(uids) -> list[str]:
+    """Processes of the batch's sandbox uids, and stray `sleep 300`s, still alive."""
     found = []
     for pid in filter(str.isdigit, os.listdir("/proc")):
         try:
@@ -71,7 +72,7 @@ def sandbox_processes() -> list[str]:
         except OSError:
             continue
         uid = int(next(line for line in status.splitlines() if line.startswith("Uid:")).split()[1])
-        if SANDBOX_UID_BASE <= uid < SANDBOX_UID_BASE + 4000 or "sleep 300" in cmdline:
+        if uid in uids or "sleep 300" in cmdline:
             found.append(f"{pid} uid={uid} {cmdline}")
     return found
 
@@ -144,7 +145,12 @@ def test_crashes_and_hangs_say_why(graded):
 def test_nothing_escaped_or_was_overwritten(graded):
     out = graded["out"]
     assert not graded["marker"].exists(), "a submission ran a command outside the sandbox"
-    assert sandbox_processes() == []
+    uids = {r["sandbox"]["uid"] for r in graded["summary"]["rows"].values()
+            if r.get("sandbox", {}).get("uid") is not None}
+    if os.geteuid() == 0:
+        assert 1 <= len(uids) <= 2, uids  # one private uid per worker
+        assert all(SANDBOX_UID_BASE <= u < SANDBOX_UID_BASE + 4000 for u in uids)
+    assert sandbox_processes(uids) == []
     assert hashlib.sha256(CHECKS.read_bytes()).hexdigest() == graded["checks_before"]
     key = (out / ".grader-key").read_text().strip()
     assert len(key) == 64 and "score" not in key

@@ -20,7 +20,6 @@ STUB = ROOT / "exercises" / "01-quaternion.ipynb"
 FIXTURES = Path(__file__).parent / "grade_fixtures"
 CORRECT = (FIXTURES / "quaternion_correct.py").read_text()
 
-pytestmark = pytest.mark.xdist_group("grade")
 
 
 @pytest.fixture(scope="module")
@@ -144,3 +143,25 @@ def test_reports_escape_student_text():
     page = report.html(r)
     assert "<script>x" not in page and "&lt;script&gt;x" in page
     assert np.isclose(r.score, 0)
+
+
+@pytest.mark.notebook
+@pytest.mark.parametrize("path, score", [(SOLUTION, "10 / 10"), (STUB, "0 / 10")],
+                         ids=["solution", "stub"])
+def test_in_notebook_check_in_a_real_kernel(path, score, tmp_path):
+    """The check cells run in Jupyter and show the report, for the solution
+    and for the untouched stub (NotImplementedError is 0 points, not a crash)."""
+    import re
+    import shutil
+
+    from toon3d import notebooks
+
+    copy = tmp_path / path.name  # executed away from the repository
+    shutil.copy(path, copy)
+    nb = notebooks.execute(copy)
+    reports = [o["data"]["text/html"] for c in nb.cells if c.cell_type == "code"
+               and "check(" in c.source for o in c.outputs if "text/html" in o.get("data", {})]
+    assert len(reports) == 6  # one per function, then the whole exercise
+    assert re.search(rf"01-quaternion: {score} points", reports[-1])
+    if path == STUB:
+        assert "not implemented" in reports[-1]

@@ -159,3 +159,21 @@ def test_output_is_captured_and_capped():
         child.start()
         printed = child.printed(10**8)
     assert printed.startswith("hello\n") and len(printed) <= (1 << 20) + 200
+
+
+def test_forbidden_packages_are_hidden_from_the_filesystem_too():
+    """A forbidden top-level package (an exercise's oracle, e.g. scikit-image)
+    is left out of Landlock's read rules: even with the audit hook off it
+    cannot be imported; toon3d never can."""
+    src = ("def sk():\n    import skimage\n    return skimage.__file__\n"
+           "def t3():\n    import toon3d\n    return toon3d.__file__\n")
+    child = Child([{"name": "c", "source": src}], ["sk", "t3"], forbid=["skimage"],
+                  uid=sandbox_uid())
+    child.config["sandbox"]["audit"] = False
+    with child:
+        loaded = child.start()
+        answers = [child.call("sk", []), child.call("t3", [])]
+    if loaded["sandbox"]["landlock"]:
+        assert all(refused(a) for a in answers), answers
+    else:
+        assert loaded["sandbox"]["landlock"] == landlock_abi() == 0

@@ -165,6 +165,7 @@ def grade_one(student: str, path: str | None, problem: str, exercise_id: str, ou
         "functions": {f.name: f.score for f in result.functions},
         "seconds": round(time.perf_counter() - started, 3),
         "error": summary_error(result),
+        "sandbox": result.sandbox,
     }
     write_atomic(folder / "grade.json", json.dumps(dict(record, hmac=_sign(key, record)),
                                                    indent=1))

@@ -361,7 +361,8 @@ def run(sub: submissions.Submission, exercise_id: str, checks: Checks | None = N
     checks = checks or registry.load(exercise_id, checks_dirs)
     started = time.perf_counter()
     names = [f.name for f in exercise.functions]
-    session = Session(sub, names, checks.forbid, limits, sandbox_uid(slot))
+    uid = sandbox_uid(slot)
+    session = Session(sub, names, checks.forbid, limits, uid)
     functions, notes = [], list(sub.notes)
     try:
         loaded = session.start()
@@ -400,7 +401,7 @@ def run(sub: submissions.Submission, exercise_id: str, checks: Checks | None = N
                                               picture=not drawn))
             functions.append(FunctionResult(f.name, float(f.points), results))
         printed = session.printed()
-        sandbox = (session.loaded or {}).get("sandbox", {})
+        sandbox = dict((session.loaded or {}).get("sandbox", {}), uid=uid)
     finally:
         session.close()
     return Result(exercise_id, sub.name, functions, notes=notes, printed=printed,

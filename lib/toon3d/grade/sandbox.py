@@ -58,11 +58,35 @@ class Limits:
     restarts: int = 6
 
 
+_UID: dict[str, object] = {}
+UID_LOCKS = Path("/tmp/toon3d-sandbox-uids")
+
+
 def sandbox_uid(slot: int | None = None) -> int | None:
-    """The private uid for this grading process's children (root only)."""
+    """The private uid of this grading process's children (root only; None
+    otherwise): the first free one from a pid-based start, held with an
+    exclusive lock for the life of the process, so that two graders running
+    at once never share a uid (one's clean-up kills every process of its uid).
+    ``slot`` picks the starting point."""
     if os.geteuid() != 0:
         return None
-    return SANDBOX_UID_BASE + (os.getpid() if slot is None else slot) % 4000
+    if "uid" in _UID and _UID.get("pid") == os.getpid():
+        return _UID["uid"]
+    import fcntl
+
+    UID_LOCKS.mkdir(mode=0o700, exist_ok=True)
+    start = (os.getpid() if slot is None else slot) % 4000
+    for k in range(4000):
+        uid = SANDBOX_UID_BASE + (start + k) % 4000
+        fd = os.open(UID_LOCKS / str(uid), os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o600)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            continue
+        _UID.update(uid=uid, pid=os.getpid(), fd=fd)  # the lock lives as long as we do
+        return uid
+    raise RuntimeError(f"no free sandbox uid in {SANDBOX_UID_BASE}..{SANDBOX_UID_BASE + 3999}")
 
 
 def landlock_abi() -> int:
