@@ -34,6 +34,15 @@ class OutOfBuffer(IndexError):
     """The printed code writes outside the canvas's bytes."""
 
 
+class DidNotFinish(RuntimeError):
+    """The printed loop was still going after its pass limit; ``trace`` holds
+    the passes made."""
+
+    def __init__(self, message, trace):
+        super().__init__(message)
+        self.trace = trace
+
+
 def c_int(v: float) -> int:
     """C's ``(int)`` of a double: truncate towards zero."""
     if not math.isfinite(v):
@@ -57,7 +66,7 @@ def clip(xs: int, ys: int, xe: int, ye: int, width: int, height: int, *,
       garbage: the values the uninitialised ``cs`` and ``ce`` happen to hold
         when ``while (cs|ce)`` first reads them. Anything non-zero enters the
         loop (what the book's printout shows); ``(0, 0)`` skips it.
-      max_loops: give up (``RuntimeError``) after this many passes.
+      max_loops: give up (:class:`DidNotFinish`) after this many passes.
 
     Returns:
       ``(visible, (xs, ys, xe, ye), trace)``: the function's result, the
@@ -71,7 +80,7 @@ def clip(xs: int, ys: int, xe: int, ye: int, width: int, height: int, *,
     while cs | ce:                            # first test reads cs, ce unset
         loops += 1
         if loops > max_loops:
-            raise RuntimeError(f"the printed Clip did not finish in {max_loops} passes")
+            raise DidNotFinish(f"the printed Clip did not finish in {max_loops} passes", trace)
         cs = (xs < 0) << 3 | (xs >= width) << 2 | (ys < 0) << 1 | (ys >= height)
         ce = (xe < 0) << 3 | (xe >= width) << 2 | (ye < 0) << 1 | (ye >= height)
         trace.append((cs, ce, (xs, ys), (xe, ye)))
