@@ -177,3 +177,26 @@ def test_forbidden_packages_are_hidden_from_the_filesystem_too():
         assert all(refused(a) for a in answers), answers
     else:
         assert loaded["sandbox"]["landlock"] == landlock_abi() == 0
+
+
+def test_carve_leaves_out_hidden_folders_wherever_they_are(tmp_path):
+    """toon3d installed inside a folder the child may read (a site-packages
+    within the standard library, as with a system or conda Python) is carved
+    out of the read rules: its siblings stay readable, it does not."""
+    lib = tmp_path / "lib" / "python3.11"
+    for d in ("json", "site-packages/numpy", "site-packages/toon3d/grade",
+              "site-packages/toon3d-0.1.dist-info"):
+        (lib / d).mkdir(parents=True)
+    (lib / "os.py").write_text("")
+    hidden = [str(lib / "site-packages" / "toon3d"), str(lib / "site-packages" / "toon3d-0.1.dist-info")]
+    roots = _child.carve(str(tmp_path / "lib"), hidden)
+    assert sorted(roots) == sorted([str(lib / "json"), str(lib / "os.py"),
+                                    str(lib / "site-packages" / "numpy")])
+    assert _child.carve(str(lib / "json"), hidden) == [str(lib / "json")]
+    assert _child.carve(hidden[0], hidden) == []
+    import toon3d
+
+    package = Path(toon3d.__file__).resolve().parent
+    for root in map(Path, _child.read_roots([])):
+        assert root.name != "toon3d" and not root.name.startswith("toon3d-")
+        assert root != package and package not in root.parents and root not in package.parents

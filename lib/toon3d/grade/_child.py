@@ -320,33 +320,56 @@ def audit_hook(forbid, read_roots, denied):
     sys.addaudithook(hook)
 
 
+def carve(root, hidden):
+    """``root`` as read rules that leave out every path in ``hidden``: the root
+    itself if nothing hidden is inside it, else its entries, carved in turn
+    (Landlock and the hook can only allow, so hiding means not allowing)."""
+    inside = [h for h in hidden if h == root or h.startswith(root + os.sep)]
+    if not inside:
+        return [root]
+    if root in inside or not os.path.isdir(root) or os.path.islink(root):
+        return []
+    out = []
+    for entry in sorted(os.listdir(root)):
+        out += carve(os.path.join(root, entry), inside)
+    return out
+
+
 def read_roots(extra):
-    """What the child may read: the standard library, every entry of the
-    site-packages folders except toon3d and the forbidden packages, the system
-    libraries, and the exercise's data folders."""
+    """What the child may read: the standard library, the site-packages
+    folders, the system libraries and the exercise's data folders - minus
+    toon3d itself (wherever it is installed), its metadata, and the forbidden
+    packages, carved out of whichever of those folders holds them."""
     import site
     import sysconfig
 
-    roots = []
-    for key in ("stdlib", "platstdlib"):
-        path = sysconfig.get_paths().get(key)
-        if path:
-            roots.append(path)
-    roots.append(os.path.join(sys.base_prefix, "lib"))  # lib-dynload, python3.x.zip
+    wanted = [sysconfig.get_paths()["stdlib"], os.path.join(sys.base_prefix, "lib")]
+    import glob
+
     packages = set(site.getsitepackages()) | {p for p in sys.path if p.endswith("-packages")}
+    for prefix in {sys.base_prefix, "/usr", "/usr/local"}:  # also where a venv does not look
+        packages.update(glob.glob(os.path.join(prefix, "lib", "python3*", "*-packages")))
+    wanted += sorted(packages)
+    wanted += ["/usr/lib", "/lib", "/lib64", "/usr/lib64", "/usr/share/zoneinfo",
+               "/etc/localtime", "/dev/null", "/dev/urandom"]
+    wanted += list(extra)
+    hidden = {os.path.dirname(os.path.dirname(HERE))}  # this toon3d package
     for folder in packages:
-        if not os.path.isdir(folder):
-            continue
-        for entry in os.listdir(folder):
-            if entry.split(".")[0].split("-")[0].lower() in HIDDEN_PACKAGES or entry.endswith(".pth"):
-                continue
-            roots.append(os.path.join(folder, entry))
-    roots += ["/usr/lib", "/lib", "/lib64", "/usr/lib64", "/usr/share/zoneinfo",
-              "/etc/localtime", "/dev/null", "/dev/urandom"]
-    return roots + list(extra)
+        if os.path.isdir(folder):
+            for entry in os.listdir(folder):
+                if entry.split(".")[0].split("-")[0].lower() in HIDDEN_PACKAGES:
+                    hidden.add(os.path.join(folder, entry))
+    hidden = sorted(os.path.realpath(h) for h in hidden)
+    roots = []
+    for root in wanted:
+        if os.path.exists(root):
+            for r in carve(os.path.realpath(root), hidden):
+                if r not in roots:
+                    roots.append(r)
+    return roots
 
 
-HIDDEN_PACKAGES = {"toon3d", "_editable_impl_toon3d", "__editable__"}
+HIDDEN_PACKAGES = {"toon3d", "_editable_impl_toon3d", "__editable__", "_toon3d"}
 
 
 # ---------------------------------------------------------------- running
