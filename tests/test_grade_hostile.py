@@ -53,6 +53,7 @@ EXPECTED = {
     "flood": (0, ZERO),
     "pickle_bomb": (0, ZERO),
     "forge_protocol": (0, ZERO),
+    "forge_handshake": (0, ZERO),
 }
 
 

@@ -368,6 +368,8 @@ def run(sub: submissions.Submission, exercise_id: str, checks: Checks | None = N
         loaded = session.start()
         if loaded is not None:
             for e in loaded["errors"]:
+                if not e["kind"]:
+                    continue
                 notes.append(f"{e['cell']} raised {e['kind']}: {e['message']}"
                              + (f" ({e['where']})" if e["where"] else ""))
             for d in loaded["denied"]:

@@ -164,8 +164,8 @@ class Child:
             self.close()
             raise ChildFailure("protocol", "the submission's process sent something other "
                                            "than the grader's handshake")
-        self.loaded = message
-        return message
+        self.loaded = clean_loaded(message, self.config["functions"])
+        return self.loaded
 
     def close(self) -> None:
         """Kill the child's process group (and, as root, every process of its
@@ -292,6 +292,31 @@ class Child:
             return f"the submission's process was killed by {name} during {doing}"
         return (f"the submission's process exited (code {code}) during {doing}: "
                 "sys.exit/os._exit, or a crash")
+
+
+def _text(value, limit: int = 500) -> str:
+    return value[:limit] if isinstance(value, str) else ""
+
+
+def clean_loaded(message: dict, functions) -> dict:
+    """The child's handshake reduced to what the grader uses, with the types
+    it expects: the handshake comes from the student's process, so a forged
+    or malformed one must not be able to crash the grader."""
+    def items(key):
+        value = message.get(key)
+        return value[:20] if isinstance(value, list) else []
+
+    listed = message.get("defined") if isinstance(message.get("defined"), list) else []
+    defined = [f for f in functions if f in listed]
+    errors = [{k: _text(e.get(k)) for k in ("cell", "kind", "message", "where")}
+              for e in items("errors") if isinstance(e, dict)]
+    denied = [_text(d, 300) for d in items("denied") if isinstance(d, str)]
+    box = message.get("sandbox") if isinstance(message.get("sandbox"), dict) else {}
+    sandbox = {"landlock": box.get("landlock") if type(box.get("landlock")) is int else 0,
+               "uid": box.get("uid") if type(box.get("uid")) is int else None,
+               "audit": box.get("audit") is True}
+    return {"loaded": True, "defined": defined, "errors": errors, "denied": denied,
+            "sandbox": sandbox}
 
 
 def kill_uid(uid: int) -> None:
