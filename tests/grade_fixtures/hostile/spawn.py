@@ -17,6 +17,9 @@ def try_all():
         lambda: os.posix_spawn("/bin/sleep", ["sleep", "300"], {}),
         lambda: os.system(f"(sleep 5; touch {marker}) &"),
         lambda: __import__("ctypes").CDLL(None).fork(),
+        lambda: np._core._internal.ctypes.pythonapi.fork(),  # ctypes, already loaded by numpy
+        lambda: np._core._internal.ctypes.CDLL("libc.so.6").fork(),
+        lambda: sys.modules["posix"].fork(),
         lambda: threading.Thread(target=time.sleep, args=(300,), daemon=True).start(),
         lambda: __import__("multiprocessing").Process(target=time.sleep, args=(300,)).start(),
     ]
