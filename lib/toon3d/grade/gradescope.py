@@ -33,6 +33,10 @@ cd /autograder/source
 if ! command -v python3 >/dev/null || ! python3 -m pip --version >/dev/null 2>&1; then
     apt-get update && apt-get install -y python3 python3-pip
 fi
+if ! python3 -c 'import sys; sys.exit(sys.version_info < (3, 11))'; then
+    echo "toon3d needs Python >= 3.11: choose Gradescope's Ubuntu 24.04 base image" >&2
+    exit 1
+fi
 python3 -m pip install --break-system-packages -r requirements.txt 2>/dev/null \\
     || python3 -m pip install -r requirements.txt
 """

@@ -168,6 +168,8 @@ class Result:
 def fmt(value, limit: int = 400) -> str:
     """A value for feedback: arrays with up to 8 significant digits."""
     if isinstance(value, np.ndarray):
+        if value.dtype.kind == "f":  # round-off residue (4.9e-32) and -0 read as 0
+            value = np.where(np.abs(value) < 1e-13, 0.0, value) + 0.0
         text = np.array2string(value, separator=", ", max_line_width=100, threshold=60,
                                formatter={"float_kind": lambda x: f"{x:.8g}"})
     elif isinstance(value, float):
