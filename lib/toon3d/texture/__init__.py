@@ -8,10 +8,12 @@ coordinates, sampling.
   projections, seams and poles, atlas packing.
 - :mod:`toon3d.texture.sample`: nearest, bilinear and mip-mapped sampling.
 - :mod:`toon3d.texture.paint`: procedural textures and the character's atlas.
+- :mod:`toon3d.texture.render`: texturing the z-buffer rasteriser's pixels.
 """
 
 from toon3d.texture.bmp import read_bmp
 from toon3d.texture.image import read_image, to_float
+from toon3d.texture.render import pixel_uvs, render_mesh, shade_textured
 from toon3d.texture.sample import (level_of_detail, mipmap, sample_bilinear, sample_mipmap,
                                    sample_nearest, texel_coordinates)
 from toon3d.texture.paint import character_uvs, checker, paint_character
@@ -25,4 +27,5 @@ __all__ = [
     "fix_poles", "pack_tiles", "tile_spans",
     "sample_nearest", "sample_bilinear", "mipmap", "sample_mipmap", "level_of_detail",
     "texel_coordinates", "checker", "character_uvs", "paint_character",
+    "pixel_uvs", "shade_textured", "render_mesh",
 ]

@@ -116,8 +116,10 @@ def level_of_detail(duv_dx, duv_dy, height: int, width: int):
     """The mip level for a pixel whose uv changes by ``duv_dx`` and ``duv_dy``
     (``(..., 2)`` each) per screen pixel: ``log2`` of the longer footprint
     side in texels (OpenGL's formula), 0 when the texture is magnified."""
-    dx = trailing(duv_dx, (2,), "duv_dx") * jnp.asarray([width, height], float)
-    dy = trailing(duv_dy, (2,), "duv_dy") * jnp.asarray([width, height], float)
+    dx = trailing(duv_dx, (2,), "duv_dx")
+    dy = trailing(duv_dy, (2,), "duv_dy")
+    size = jnp.broadcast_to(jnp.asarray([width, height], dx.dtype), dx.shape)
+    dx, dy = dx * size, dy * size
     rho2 = jnp.maximum(jnp.sum(dx * dx, -1), jnp.sum(dy * dy, -1))
     return jnp.maximum(0.5 * jnp.log2(jnp.maximum(rho2, 1.0)), 0.0)
 

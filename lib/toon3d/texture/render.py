@@ -1,0 +1,125 @@
+"""Texturing what the z-buffer rasteriser drew: perspective-correct texture
+coordinates per pixel, sampled nearest, bilinear or trilinear.
+
+Book: chapter 6 textures the character; chapter 2's rasteriser
+(:func:`toon3d.raster.rasterize`) finds, per pixel, the visible triangle and
+the pixel's screen-space barycentric weights. Texture coordinates are not
+linear on the screen under perspective, but ``uv / depth`` and ``1 / depth``
+are, so the weights are re-scaled by each vertex's ``1 / depth`` before they
+mix the corners' uvs (perspective-correct interpolation).
+
+Jittable, with the image sizes static.
+"""
+
+from __future__ import annotations
+
+import jax.numpy as jnp
+
+from toon3d.texture.sample import level_of_detail, sample_bilinear, sample_mipmap, sample_nearest
+
+FILTERS = ("nearest", "bilinear", "trilinear")
+
+
+def pixel_uvs(fragments, triangles, triangle_uvs, inverse_depth):
+    """``(H, W, 2)`` perspective-correct uvs of every covered pixel (0 elsewhere).
+
+    Args:
+      fragments: :class:`toon3d.raster.Fragments` from ``rasterize``.
+      triangles: ``(T, 3)`` the vertex indices rasterised.
+      triangle_uvs: ``(T, 3, 2)`` the uvs of each triangle's corners.
+      inverse_depth: ``(V,)`` each vertex's ``1 / depth`` (the third output
+        of :func:`toon3d.transform.project` with ``perspective_matrix``).
+    """
+    face = jnp.maximum(fragments.face, 0)
+    tri = jnp.asarray(triangles)[face]  # (H, W, 3)
+    w = fragments.bary * jnp.asarray(inverse_depth)[tri]
+    w = w / jnp.where(jnp.sum(w, -1, keepdims=True) > 0, jnp.sum(w, -1, keepdims=True), 1.0)
+    uv = jnp.sum(w[..., None] * jnp.asarray(triangle_uvs)[face], axis=-2)
+    return jnp.where((fragments.face >= 0)[..., None], uv, 0.0)
+
+
+def _screen_derivatives(uv, covered):
+    """uv change per pixel along x and y, from the neighbour on the same
+    surface (forward difference, or backward at a silhouette)."""
+    def along(axis):
+        fwd = jnp.roll(uv, -1, axis) - uv
+        bwd = uv - jnp.roll(uv, 1, axis)
+        ok_f = covered & jnp.roll(covered, -1, axis)
+        d = jnp.where(ok_f[..., None], fwd, bwd)
+        # Atlas tiles meet inside the character: a jump of more than a tile is not a footprint.
+        small = jnp.all(jnp.abs(d) < 0.1, axis=-1, keepdims=True)
+        return jnp.where(small, d, 0.0)
+    return along(1), along(0)
+
+
+def shade_textured(fragments, triangles, triangle_uvs, inverse_depth, texture, *,
+                   filter: str = "bilinear", pyramid=None, intensity=None,
+                   background=(1.0, 1.0, 1.0)):
+    """An ``(H, W, C)`` image: each covered pixel's texture colour (times
+    ``intensity``, ``(H, W)``, e.g. Gouraud-interpolated lighting), the
+    background elsewhere.
+
+    Args:
+      texture: ``(h, w, C)`` float image (:func:`toon3d.texture.to_float`).
+      filter: ``"nearest"``, ``"bilinear"`` or ``"trilinear"`` (mip-mapped;
+        pass ``pyramid`` from :func:`toon3d.texture.mipmap` to reuse one).
+    """
+    if filter not in FILTERS:
+        raise ValueError(f"filter must be one of {FILTERS}; got {filter!r}")
+    uv = pixel_uvs(fragments, triangles, triangle_uvs, inverse_depth)
+    covered = fragments.face >= 0
+    if filter == "nearest":
+        colour = sample_nearest(texture, uv)
+    elif filter == "bilinear":
+        colour = sample_bilinear(texture, uv)
+    else:
+        dx, dy = _screen_derivatives(uv, covered)
+        h, w = texture.shape[:2]
+        colour = sample_mipmap(pyramid, uv, level_of_detail(dx, dy, h, w))
+    if intensity is not None:
+        colour = colour * jnp.asarray(intensity)[..., None]
+    bg = jnp.broadcast_to(jnp.asarray(background, colour.dtype), colour.shape[-1:])
+    return jnp.where(covered[..., None], colour, bg)
+
+
+def render_mesh(mesh, texture, *, eye, target, size: int = 256, distance=None,
+                filter: str = "trilinear", light=(0.4, 0.8, 1.0), ambient: float = 0.3,
+                max_faces_per_tile: int | None = None, background=(1.0, 1.0, 1.0)):
+    """Draw a textured mesh with toon3d's own pipeline: look-at camera and
+    perspective (:mod:`toon3d.transform`), the z-buffer rasteriser
+    (:func:`toon3d.raster.rasterize`), Gouraud-interpolated diffuse light and
+    the texture sampled perspective-correctly.
+
+    Args:
+      mesh: a :class:`toon3d.mesh.Mesh` with uvs. texture: float ``(h, w, C)``.
+      eye, target: ``(3,)`` camera position and the point it looks at.
+      size: the square image's side in pixels. distance: camera-to-screen
+        distance in pixels (default ``1.6 * size``, a 35-degree view).
+      light: ``(3,)`` direction towards a directional light; ``ambient`` the
+        unlit level.
+      max_faces_per_tile: the rasteriser's tile capacity (needed under jit).
+    Returns:
+      ``(size, size, C)`` float image. Not jittable as a whole (the mesh's
+      triangulation is host data); jit a closure over it for speed.
+    """
+    from toon3d import raster, transform, vec
+
+    tri, tuv = mesh.triangles(), mesh.triangle_uvs()
+    d = 1.6 * size if distance is None else distance
+    P = transform.perspective_matrix(d, size, size) @ transform.look_at(
+        jnp.asarray(eye, float), jnp.asarray(target, float))
+    s = transform.project(P, jnp.asarray(mesh.points))
+    # The z-buffer keeps the smallest depth: -1/depth is smallest for the nearest point.
+    frags = raster.rasterize(jnp.concatenate([s[:, :2], -s[:, 2:]], axis=1), tri, size, size,
+                             max_faces_per_tile=max_faces_per_tile)
+    lit = jnp.clip(vec.vertex_normals(mesh.points, tri) @ vec.normalize(jnp.asarray(light, float)),
+                   0.0, 1.0)
+    lit = ambient + (1.0 - ambient) * lit
+    intensity = raster.shade_gouraud(frags, tri, jnp.stack([lit, lit, lit], axis=-1))[..., 0]
+    pyramid = None
+    if filter == "trilinear":
+        from toon3d.texture.sample import mipmap
+
+        pyramid = mipmap(texture)
+    return shade_textured(frags, tri, tuv, s[:, 2], texture, filter=filter, pyramid=pyramid,
+                          intensity=intensity, background=background)
