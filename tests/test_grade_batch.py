@@ -109,8 +109,8 @@ def test_killed_batch_resumes_without_losing_or_regrading(tmp_path):
         f"s{i}": 10.0 if i % 2 == 0 else float(table["s1"]["total"]) for i in range(6)}
     # a changed submission is regraded
     (klass / "s1.py").write_text(CORRECT)
-    again = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
-    assert "1 graded, 5 already graded" in again.stdout
+    again = batch.grade_class([klass], "01-quaternion", out, progress=False)
+    assert (again["graded"], again["resumed"]) == (1, 5)
     assert read_csv(out / "grades.csv")["s1"]["total"] == "10"
 
 
@@ -180,9 +180,11 @@ def test_gradescope_bundle_runs_against_a_fake_autograder(tmp_path):
     assert data["score"] == pytest.approx(10 - hidden[0]["max_score"], abs=1e-3)
     assert data["max_score"] == 10
     # an empty submission still gets a results.json with the reason
+    from toon3d.grade import gradescope
+
     for p in (root / "submission").iterdir():
         p.unlink()
-    subprocess.run([str(run)], env=env, capture_output=True, timeout=300, check=True)
+    gradescope.run(root, "01-quaternion")
     data = json.loads((root / "results" / "results.json").read_text())
     assert data["score"] == 0 and "no .ipynb or .py" in data["output"]
 
