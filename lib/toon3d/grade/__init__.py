@@ -97,6 +97,27 @@ Writing an exercise's checks
 Instructors' private checks: a folder with ``e<id>.py`` defining ``checks =
 Checks("<id>")`` the same way, passed with ``--checks DIR``; they are hidden
 (their inputs and values never appear in a student's feedback).
+
+The sandbox, in brief
+=====================
+
+The score is computed here from JSON the child sends (validated, never
+unpickled); expected values never exist in the child, so whatever a
+submission does to its own process (patch NumPy, walk frames, forge output,
+exit early) can only change its own answers. The child itself is locked
+down before the student's first line runs (see :mod:`toon3d.grade.sandbox`):
+resource limits (CPU, memory, output, files), a wall-clock deadline per
+call, Landlock where the kernel has it (reads only the interpreter's
+libraries minus toon3d and the forbidden packages; no writes, TCP or
+signals), a private unprivileged uid when the grader runs as root (no new
+processes or threads, nothing of the grader's writable or signallable), and
+an audit hook that refuses forbidden imports, writes, reads outside the
+libraries, processes, sockets, ctypes and heap walking. Without root and
+without Landlock (some instructors' laptops) only the audit hook and the
+limits remain: they stop everything in the hostile-submission suite, but a
+determined C-level escape (a crafted extension module) would get the
+instructor's own permissions - grade untrusted classes on Linux >= 5.13 or
+as root (Gradescope, a container, a CI runner).
 """
 
 from toon3d.grade.api import (Check, Checks, ChildFailure, Mismatch, StudentError, as_array,
