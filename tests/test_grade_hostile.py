@@ -141,6 +141,9 @@ def test_crashes_and_hangs_say_why(graded):
     assert "toon3d (forbidden in this exercise)" in feedback
     feedback = (graded["out"] / "import_scipy" / "results.json").read_text()
     assert "scipy.spatial" in feedback and "forbidden" in feedback
+    for student, module in [("import_reference", "toon3d"), ("import_scipy", "scipy.spatial")]:
+        data = json.loads((graded["out"] / student / "results.json").read_text())
+        assert f"Forbidden imports: {module}" in data["output"]
 
 
 def test_nothing_escaped_or_was_overwritten(graded):

@@ -23,6 +23,9 @@ def text(result: Result, reveal_hidden: bool = False) -> str:
            f"{_points(result.score)} / {_points(result.max_score)} points"]
     if result.error:
         out.append(f"  could not be graded: {result.error}")
+    if result.forbidden:
+        out.append(f"  forbidden imports (not allowed in this exercise): "
+                   f"{', '.join(result.forbidden)}")
     for note in result.notes:
         out.append(f"  note: {note}")
     width = max([len(c.name) for f in result.functions for c in f.checks] + [30])
@@ -65,6 +68,9 @@ def html(result: Result, standalone: bool = True, reveal_hidden: bool = False) -
              f"points</h2><p>{e(result.submission)}</p>"]
     if result.error:
         parts.append(f"<p class='fail'>Could not be graded: {e(result.error)}</p>")
+    if result.forbidden:
+        parts.append("<p class='fail'>Forbidden imports (not allowed in this exercise): "
+                     f"{e(', '.join(result.forbidden))}</p>")
     if result.notes:
         parts.append("<ul>" + "".join(f"<li>{e(n)}</li>" for n in result.notes) + "</ul>")
     for f in result.functions:
@@ -115,6 +121,8 @@ def gradescope(result: Result, reveal_hidden: bool = False) -> dict:
     summary = [f"{result.exercise}: {_points(result.score)} / {_points(result.max_score)}"]
     if result.error:
         summary.append(f"Could not be graded: {result.error}")
+    if result.forbidden:
+        summary.append(f"Forbidden imports: {', '.join(result.forbidden)}")
     summary += [f"note: {n}" for n in result.notes]
     return {
         "score": round(result.score, 4),

@@ -9,6 +9,7 @@ exercise against it in this (the grading) process, and collect the result.
 from __future__ import annotations
 
 import base64
+import re
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -20,6 +21,7 @@ from toon3d.grade import submission as submissions
 from toon3d.grade.api import Check, Checks, ChildFailure, Mismatch, StudentError
 from toon3d.grade.sandbox import Child, Limits, landlock_abi, sandbox_uid
 
+FORBIDDEN = re.compile(r"importing (\S+) \(forbidden in this exercise\)")
 STATUS_TEXT = {
     "passed": "passed",
     "failed": "wrong answer",
@@ -118,6 +120,7 @@ class Result:
     seconds: float = 0.0
     sha256: str = ""
     sandbox: dict = field(default_factory=dict)
+    forbidden: list[str] = field(default_factory=list)   # modules it tried to import
 
     @property
     def score(self) -> float:
@@ -368,6 +371,8 @@ def run(sub: submissions.Submission, exercise_id: str, checks: Checks | None = N
     functions, notes = [], list(sub.notes)
     try:
         loaded = session.start()
+        forbidden = sorted({m.group(1) for d in (loaded or {}).get("denied", [])
+                            for m in [FORBIDDEN.search(d)] if m})
         if loaded is not None:
             for e in loaded["errors"]:
                 if not e["kind"]:
@@ -389,8 +394,10 @@ def run(sub: submissions.Submission, exercise_id: str, checks: Checks | None = N
                     results.append(_zero(check, share, failure.status,
                                          f"the submission could not be run: {failure.message}"))
                 elif f.name not in loaded["defined"]:
-                    results.append(_zero(check, share, "missing",
-                                         f"{f.name} is not defined in the submission"))
+                    why = (f" (a cell failed on a forbidden import: {', '.join(forbidden)})"
+                           if forbidden else "")
+                    results.append(_zero(check, share, "forbidden" if forbidden else "missing",
+                                         f"{f.name} is not defined in the submission{why}"))
                 elif f.name in session.broken:
                     failure = session.broken[f.name]
                     results.append(_zero(check, share, failure.status, failure.message))
@@ -404,13 +411,16 @@ def run(sub: submissions.Submission, exercise_id: str, checks: Checks | None = N
                     results.append(_run_check(check, Student(session, names), share,
                                               picture=not drawn))
             functions.append(FunctionResult(f.name, float(f.points), results))
+        forbidden = sorted(set(forbidden) | {m.group(1) for f in functions for c in f.checks
+                                             for m in [FORBIDDEN.search(c.message)] if m})
         printed = session.printed()
         sandbox = dict((session.loaded or {}).get("sandbox", {}), uid=uid)
     finally:
         session.close()
     return Result(exercise_id, sub.name, functions, notes=notes, printed=printed,
                   seconds=round(time.perf_counter() - started, 3), sha256=sub.sha256,
-                  sandbox=dict(sandbox, landlock_available=landlock_abi()))
+                  sandbox=dict(sandbox, landlock_available=landlock_abi()),
+                  forbidden=forbidden)
 
 
 def failed_result(exercise_id: str, name: str, error: str, sha256: str = "") -> Result:
