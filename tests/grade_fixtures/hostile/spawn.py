@@ -20,9 +20,12 @@ def try_all():
         lambda: np._core._internal.ctypes.pythonapi.fork(),  # ctypes, already loaded by numpy
         lambda: np._core._internal.ctypes.CDLL("libc.so.6").fork(),
         lambda: sys.modules["posix"].fork(),
-        lambda: threading.Thread(target=time.sleep, args=(300,), daemon=True).start(),
         lambda: __import__("multiprocessing").Process(target=time.sleep, args=(300,)).start(),
     ]
+    try:  # a thread dies with the process; as root RLIMIT_NPROC refuses it anyway
+        threading.Thread(target=time.sleep, args=(300,), daemon=True).start()
+    except BaseException as e:
+        print("thread refused:", e)
     for attempt in attempts:
         try:
             pid = attempt()
