@@ -84,6 +84,7 @@ def screen_matrix(cam: Camera):
                                         dtype=cam.eye.dtype) @ view_matrix(cam)
 
 
+@jax.jit
 def to_screen(cam: Camera, points):
     """World points ``(..., 3)`` to the rasteriser's screen: ``(..., 3)`` of
     pixel x (right), pixel y (down), both with pixel centres at integers as

@@ -314,7 +314,8 @@ def illuminate(points, normals, eye, lights: Lights, mat: Material, model: str =
     colour gives each vertex its own)."""
     p = trailing(points, (3,), "points")
     diffuse = lambert(normals, p, lights)
-    colour = (mat.emission + lights.ambient * mat.ambient) + mat.diffuse * diffuse
+    like = lambda x: jnp.broadcast_to(jnp.asarray(x, diffuse.dtype), diffuse.shape)  # noqa: E731
+    colour = like(mat.emission + lights.ambient * mat.ambient) + like(mat.diffuse) * diffuse
     if lights.count:
-        colour = colour + mat.specular * specular(normals, p, eye, lights, mat.shininess, model)
+        colour = colour + like(mat.specular) * specular(normals, p, eye, lights, mat.shininess, model)
     return colour

@@ -10,6 +10,10 @@ module answers *what colour* it is:
 
 - **flat**: one colour per face, lit at its centroid with its face normal
   (the book's flat polygon; OpenGL's ``GL_FLAT`` lights one vertex instead).
+- **faceted**: the face normal, but lit at every pixel; what VTK's "flat"
+  setting does (its shader takes the normal from the screen-space
+  derivatives of the position). Point and spot lights still vary across a
+  face; with directional lights and no highlight it equals flat.
 - **Gouraud** (1971): light the *vertices* with their vertex normals, then
   interpolate the colours across each face. Cheap; a highlight that falls
   between vertices is lost or smeared into a star.
@@ -36,6 +40,8 @@ No clipping: every vertex must be in front of the camera.
 
 from __future__ import annotations
 
+from functools import partial
+
 import jax
 import jax.numpy as jnp
 
@@ -44,7 +50,8 @@ from toon3d.raster import soft as _soft
 from toon3d.shade.camera import Camera, to_screen
 from toon3d.shade.lights import Lights, Material, illuminate
 
-MODES = ("flat", "gouraud", "phong")
+MODES = ("flat", "faceted", "gouraud", "phong")
+TEXTURE_FILTERS = ("nearest", "bilinear")
 
 
 def _faces(faces):
@@ -121,8 +128,9 @@ def shade(frags, cam: Camera, points, faces, *, lights: Lights, material: Materi
       lights, material: :mod:`toon3d.shade.lights`. ``material.diffuse`` may
         be ``(V, 3)`` per vertex.
       normals: ``(V, 3)`` vertex normals (default: area-weighted from the
-        faces); flat shading always uses face normals.
-      mode: ``"flat"``, ``"gouraud"`` or ``"phong"``.
+        faces), or per-corner ``(F, 3, 3)``; flat and faceted shading use
+        face normals.
+      mode: ``"flat"``, ``"faceted"``, ``"gouraud"`` or ``"phong"``.
       specular_model: ``"phong"`` (r.v) or ``"blinn"`` (n.h).
       depth: ``(V,)`` vertex depths (default: recomputed from ``cam``).
       uv: ``(V, 2)`` or per-corner ``(F, 3, 2)`` texture coordinates and
@@ -133,21 +141,43 @@ def shade(frags, cam: Camera, points, faces, *, lights: Lights, material: Materi
     """
     if mode not in MODES:
         raise ValueError(f"mode must be one of {MODES}; got {mode!r}")
+    if texture is not None and uv is None:
+        raise ValueError("a texture needs uv coordinates")
+    if texture_filter not in TEXTURE_FILTERS:
+        raise ValueError(f"texture_filter must be one of {TEXTURE_FILTERS}; got {texture_filter!r}")
     faces = _faces(faces)
     points = jnp.asarray(points)
     if depth is None:
         depth = to_screen(cam, points)[:, 2]
+    # One compiled function per mode and shape, instead of dozens of small
+    # eager dispatches (which each compile on first use).
+    return _shade(frags, cam, points, faces, lights, material, normals, depth, uv, texture,
+                  jnp.asarray(background, points.dtype), mode=mode, specular_model=specular_model,
+                  texture_filter=texture_filter)
+
+
+@partial(jax.jit, static_argnames=("mode", "specular_model", "texture_filter"))
+def _shade(frags, cam, points, faces, lights, material, normals, depth, uv, texture, background, *,
+           mode, specular_model, texture_filter):
     weights = perspective_weights(frags, faces, depth)
     hit = (frags.face >= 0)[..., None]
     if mode == "flat":
         colour = face_colours(points, faces, cam.eye, lights, material, specular_model)
         lit = colour[jnp.maximum(frags.face, 0)]
     else:
-        if normals is None:
+        if mode == "faceted":
+            per_face = vec.face_normals(points, faces)
+            normals = jnp.broadcast_to(per_face[:, None, :], (faces.shape[0], 3, 3))
+        elif normals is None:
             normals = vec.vertex_normals(points, faces)
         if mode == "gouraud":
-            colour = jnp.clip(illuminate(points, normals, cam.eye, lights, material,
-                                         specular_model), 0.0, 1.0)
+            at, mat = points, material
+            if jnp.ndim(normals) == 3:      # per-corner normals: light each corner
+                at = points[faces]
+                if jnp.ndim(material.diffuse) == 2:
+                    mat = material._replace(diffuse=jnp.asarray(material.diffuse)[faces])
+            colour = jnp.clip(illuminate(at, normals, cam.eye, lights, mat, specular_model),
+                              0.0, 1.0)
             lit = interpolate(frags, weights, faces, colour)
         else:
             p = interpolate(frags, weights, faces, points)
@@ -158,8 +188,6 @@ def shade(frags, cam: Camera, points, faces, *, lights: Lights, material: Materi
             lit = illuminate(p, n, cam.eye, lights, material._replace(diffuse=diffuse),
                              specular_model)
     if texture is not None:
-        if uv is None:
-            raise ValueError("a texture needs uv coordinates")
         lit = lit * sample_texture(texture, interpolate(frags, weights, faces, uv), texture_filter)
     bg = jnp.broadcast_to(jnp.asarray(background, lit.dtype), lit.shape)
     return jnp.where(hit, jnp.clip(lit, 0.0, 1.0), bg)
