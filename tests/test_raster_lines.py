@@ -156,3 +156,15 @@ def test_batch_shape_errors():
         raster.lines_pixels(np.array([[0.5, 0, 1, 1]]))
     p, s = raster.lines_pixels(np.zeros((0, 4), int))
     assert p.shape == (0, 2) and s.shape == (0,)
+
+
+def test_fast_and_exact_batch_paths_agree():
+    rng = np.random.default_rng(12)
+    s = rng.integers(-3000, 3000, (3000, 4))
+    s[:300, 2] = s[:300, 0]
+    for ties in raster.lines.TIES:
+        fast, seg = raster.lines_pixels(s, ties=ties)
+        exact, seg2 = raster.lines._lines_pixels_exact(s, raster.line_steps(s), ties)
+        assert fast.dtype == np.int32 and exact.dtype == np.int64
+        np.testing.assert_array_equal(fast, exact)
+        np.testing.assert_array_equal(seg, seg2)

@@ -22,14 +22,15 @@ from toon3d.raster.scanline import (coverage_counts, interpolate_triangle, is_fr
                                     polygon_pixels, sample_nearest, screen_cross, shaded_triangle,
                                     split_triangle, textured_triangle, triangle_pixels,
                                     triangle_spans)
-from toon3d.raster.zbuffer import Fragments, coverage, rasterize, shade_flat, shade_gouraud
+from toon3d.raster.zbuffer import (Fragments, coverage, faces_per_tile, rasterize, shade_flat,
+                                   shade_gouraud, snap)
 
 __all__ = [
     "ABOVE", "BELOW", "LEFT", "REGION_CODES", "RIGHT", "BufferOverflow", "Fragments", "and_table",
     "bresenham", "clip_line", "clip_line_pixels", "clip_steps", "coverage", "coverage_counts",
-    "draw_line", "interpolate_triangle", "is_front_facing", "line_pixel", "line_steps",
+    "draw_line", "faces_per_tile", "interpolate_triangle", "is_front_facing", "line_pixel", "line_steps",
     "lines_pixels", "outcode", "paint", "polygon_pixels", "rasterize", "sample_nearest",
-    "screen_cross", "shade_flat", "shade_gouraud", "shaded_triangle", "split_triangle",
+    "screen_cross", "shade_flat", "shade_gouraud", "shaded_triangle", "snap", "split_triangle",
     "textured_triangle", "tie_steps", "triangle_pixels", "triangle_spans", "triangles_pixels",
     "triangles_spans",
 ]

@@ -151,42 +151,88 @@ def lines_pixels(segments, *, ties: str = "start") -> tuple[np.ndarray, np.ndarr
       ties: as for :func:`bresenham`.
 
     Returns:
-      ``(pixels, segment)``: ``(M, 2)`` int64 (x, y) and ``(M,)`` int64 index
-      of the segment each pixel belongs to. Pixels are grouped by segment, in
+      ``(pixels, segment)``: ``(M, 2)`` (x, y) and the ``(M,)`` index of the
+      segment each pixel belongs to. Pixels are grouped by segment, in
       segment order, each segment's from its start to its end; ``M`` is the
-      sum of ``steps + 1``.
+      sum of ``steps + 1``. int32 when every coordinate fits in it (the usual
+      case: half the memory traffic), int64 otherwise.
 
     Vectorised NumPy on the host: the output size depends on the data, so
     this is not jittable.
     """
     _check_ties(ties)
     s = _segments(segments)
-    count = line_steps(s) + 1
+    steps = line_steps(s)
+    reach = int(np.abs(s).max(initial=0)) + int(steps.max(initial=0))
+    if int(steps.max(initial=0)) < 2 ** 20 and reach < 2 ** 30:
+        return _lines_pixels_chunked(s, steps, ties)
+    return _lines_pixels_exact(s, steps, ties)
+
+
+def _lines_pixels_exact(s, steps, ties):
+    """The batch formula in int64 integer arithmetic (any size)."""
+    count = steps + 1
     total = int(count.sum())
-    if total >= 2 ** 31:
-        raise ValueError(f"{total} pixels is too many for one call; split the segments")
-    # int32 keeps the per-pixel arrays small: every pixel is a handful of
-    # passes over memory, so bytes, not arithmetic, set the speed.
-    seg = np.repeat(np.arange(len(s), dtype=np.int32), count)
-    start = np.cumsum(count) - count
-    k = np.arange(total, dtype=np.int32) - np.repeat(start.astype(np.int32), count)
+    seg = np.repeat(np.arange(len(s)), count)
+    k = np.arange(total) - np.repeat(np.cumsum(count) - count, count)
     dx, dy = s[:, 2] - s[:, 0], s[:, 3] - s[:, 1]
-    n, a = np.maximum(abs(dx), abs(dy)), np.minimum(abs(dx), abs(dy))
-    x_major = abs(dy) < abs(dx)
-    bias = n - 1 if ties == "start" else n
-    if int(n.max(initial=0)) < 2 ** 14 and int(np.abs(s).max(initial=0)) < 2 ** 30:
-        # 2 k a + n < 2**31 and every coordinate fits: int32 arithmetic is exact.
-        per = lambda v: v.astype(np.int32)[seg]  # noqa: E731
-        kk = k
-    else:
-        per = lambda v: v.astype(np.int64)[seg]  # noqa: E731
-        kk = k.astype(np.int64)
-    minor = (2 * kk * per(a) + per(bias)) // per(np.maximum(2 * n, 1))
-    xm = x_major[seg]
+    a = np.minimum(abs(dx), abs(dy))
+    bias = steps - 1 if ties == "start" else steps
+    minor = (2 * k * a[seg] + bias[seg]) // np.maximum(2 * steps, 1)[seg]
+    xm = (abs(dy) < abs(dx))[seg]
     out = np.empty((total, 2), dtype=np.int64)
-    out[:, 0] = per(s[:, 0]) + per(np.sign(dx)) * np.where(xm, kk, minor)
-    out[:, 1] = per(s[:, 1]) + per(np.sign(dy)) * np.where(xm, minor, kk)
-    return out, seg.astype(np.int64)
+    out[:, 0] = s[seg, 0] + np.sign(dx)[seg] * np.where(xm, k, minor)
+    out[:, 1] = s[seg, 1] + np.sign(dy)[seg] * np.where(xm, minor, k)
+    return out, seg
+
+
+#: Pixels per block in :func:`_lines_pixels_chunked` (its scratch arrays stay in cache).
+_BLOCK = 1 << 15
+
+
+def _lines_pixels_chunked(s, steps, ties):
+    """The batch formula, fast: per block of segments, every per-segment
+    constant is spread over its pixels with ``np.repeat`` (a streaming copy)
+    rather than gathered, and the minor offset is
+    ``floor(k * 2a/(2n) + (bias + 1/2)/(2n))`` in float64. The exact value
+    ``(2 k a + bias) / (2 n)`` is a multiple of ``1/(2n)``; adding ``1/(4n)``
+    keeps it at least ``1/(4n)`` from an integer, far more than float64's
+    rounding for ``n < 2**20``, so the floor is exact."""
+    count = steps + 1
+    end = np.cumsum(count)
+    start = end - count
+    total = int(end[-1]) if len(end) else 0
+    dx, dy = s[:, 2] - s[:, 0], s[:, 3] - s[:, 1]
+    x_major = abs(dy) < abs(dx)
+    inv = 1.0 / np.maximum(2 * steps, 1)
+    slope = 2 * np.minimum(abs(dx), abs(dy)) * inv
+    base = ((steps - 1 if ties == "start" else steps) + 0.5) * inv
+    sx, sy = np.sign(dx).astype(np.float64), np.sign(dy).astype(np.float64)
+    # x = x0 + ax * k + cx * minor (and y likewise): one of a, c is the sign.
+    ax = np.where(x_major, sx, 0.0)
+    cx, ay = sx - ax, np.where(x_major, 0.0, sy)
+    cy = sy - ay
+    out = np.empty((total, 2), dtype=np.int32)
+    seg = np.repeat(np.arange(len(s), dtype=np.int32), count)
+    cuts = np.searchsorted(end, np.arange(_BLOCK, total, _BLOCK), side="left") + 1
+    bounds = np.unique(np.concatenate([[0], cuts, [len(s)]]).clip(0, len(s)))
+    j = np.arange(int(count.max(initial=1)) + _BLOCK + 1, dtype=np.float64)
+    for s0, s1 in zip(bounds[:-1], bounds[1:]):
+        c = count[s0:s1]
+        p0 = int(start[s0])
+        m = int(end[s1 - 1]) - p0
+        k0 = (start[s0:s1] - p0).astype(np.float64)        # each segment's first slot
+        jm = j[:m]
+        minor = np.repeat(slope[s0:s1], c)
+        minor *= jm
+        minor += np.repeat(base[s0:s1] - k0 * slope[s0:s1], c)
+        np.floor(minor, out=minor)
+        for col, a_, c_ in ((0, ax, cx), (1, ay, cy)):
+            v = np.repeat(s[s0:s1, col] - a_[s0:s1] * k0, c)
+            v += np.repeat(a_[s0:s1], c) * jm
+            v += np.repeat(c_[s0:s1], c) * minor
+            out[p0:p0 + m, col] = v
+    return out, seg
 
 
 def tie_steps(x0: int, y0: int, x1: int, y1: int) -> np.ndarray:

@@ -188,6 +188,17 @@ def _max_tile_count(xy, faces, *, height, width, tile, cull_backfaces):
     return jnp.max(count)
 
 
+def faces_per_tile(vertices, faces, height: int, width: int, *, tile: int = 16,
+                   cull_backfaces: bool = False) -> int:
+    """The most faces any tile meets, rounded up to a multiple of 8: the
+    ``max_faces_per_tile`` that :func:`rasterize` needs for this scene (pass
+    it to run under ``jax.jit``). Not jittable (returns a Python int)."""
+    xy, _ = _vertices(vertices)
+    return binning.capacity_for(_max_tile_count(xy, _faces(faces, xy.shape[0]), height=int(height),
+                                                width=int(width), tile=int(tile),
+                                                cull_backfaces=bool(cull_backfaces)))
+
+
 def rasterize(vertices, faces, height: int, width: int, *, cull_backfaces: bool = False,
               tile: int = 16, max_faces_per_tile: int | None = None) -> Fragments:
     """Rasterise triangles into a z-buffer: per pixel, the nearest covering face.
@@ -218,7 +229,8 @@ def rasterize(vertices, faces, height: int, width: int, *, cull_backfaces: bool 
         if isinstance(xy, jax.core.Tracer):
             raise ValueError("max_faces_per_tile must be given when rasterize is traced "
                              "(inside jit, grad or vmap)")
-        max_faces_per_tile = binning.capacity_for(_max_tile_count(xy, faces, **opts))
+        max_faces_per_tile = faces_per_tile(xy, faces, height, width, tile=tile,
+                                            cull_backfaces=cull_backfaces)
     frags, needed = _rasterize(xy, z, faces, capacity=int(max_faces_per_tile), **opts)
     binning.report_overflow(needed, int(max_faces_per_tile), what="rasterize: a tile's face list",
                             option="max_faces_per_tile")
