@@ -8,6 +8,12 @@ Goal (issue 5): ratio >= 1x, i.e. toon3d.texture.read_image at least as fast
 as the peers (both of which decode BMP and TGA through Pillow's C code).
 Each reader opens and reads the file itself, so every time includes the
 file read. The ratio is peer time / toon3d time (> 1: toon3d is faster).
+
+Then the frames per second of the textured, lit character at 512 x 512
+drawn by toon3d's own pipeline (toon3d.raster's z-buffer and
+toon3d.texture's perspective-correct trilinear sampling, jit-compiled)
+beside VTK drawing the same mesh and texture off-screen (no goal: VTK is
+the reference picture, toon3d's version is the readable, differentiable one).
 """
 
 from __future__ import annotations
@@ -95,8 +101,59 @@ def main():
     gmean = np.exp(np.log(r).mean(axis=0))
     print(f"geometric mean ratio: {gmean[0]:.2f}x vs scikit-image, {gmean[1]:.2f}x vs imageio "
           f"(goal >= 1x); worst {r.min(axis=0)[0]:.2f}x, {r.min(axis=0)[1]:.2f}x")
-    print("rasteriser frames/s for the textured character: not measured - toon3d.raster's "
-          "textured z-buffer renderer has not landed in main yet")
+    character_fps()
+
+
+def character_fps(size=512, frames=5):
+    """Frames per second of the textured, lit character at size x size:
+    toon3d's own pipeline (z-buffer + perspective-correct trilinear texture,
+    jit-compiled) against VTK through pyvista (OpenGL, off-screen)."""
+    import jax
+
+    from toon3d import mesh, raster, texture
+
+    hero = mesh.humanoid()
+    m = hero.mesh.with_uvs(texture.character_uvs(hero))
+    tex = texture.to_float(texture.paint_character(hero, 512))
+    eye, target = (1.6, 1.5, 3.6), (0.0, 0.9, 0.0)
+    cap = None
+    for cap in (16, 32, 64, 128, 256, 512):  # the smallest tile capacity this view needs
+        try:
+            texture.render_mesh(m, tex, eye=eye, target=target, size=size, max_faces_per_tile=cap)
+            break
+        except raster.BufferOverflow:
+            continue
+
+    @jax.jit
+    def frame(points):
+        return texture.render_mesh(m.with_points(points), tex, eye=eye, target=target, size=size,
+                                   max_faces_per_tile=cap)
+
+    points = jax.numpy.asarray(m.points)
+    t_ours = best_of(lambda: frame(points).block_until_ready(), repeats=frames)
+
+    import pyvista as pv
+
+    from toon3d.view import meshes
+
+    p = pv.Plotter(off_screen=True, window_size=[size, size])
+    tri = m.triangles()
+    poly = pv.PolyData(np.asarray(m.points)[tri.reshape(-1)],
+                       np.hstack([np.full((len(tri), 1), 3), np.arange(3 * len(tri)).reshape(-1, 3)]).ravel())
+    poly.active_texture_coordinates = m.triangle_uvs().reshape(-1, 2).astype(np.float32)
+    p.add_mesh(poly, texture=pv.Texture((tex * 255).astype(np.uint8)), smooth_shading=True)
+    p.camera_position = list(meshes.CHARACTER)
+    p.show(auto_close=False)
+
+    def vtk_frame():
+        p.camera.Azimuth(0.1)  # a changed camera forces a real redraw
+        p.render()
+        return p.screenshot(return_img=True)
+
+    t_vtk = best_of(vtk_frame, repeats=frames)
+    p.close()
+    print(f"textured character at {size}x{size}: toon3d.raster {1 / t_ours:.1f} frames/s, "
+          f"VTK {1 / t_vtk:.1f} frames/s (ratio {t_vtk / t_ours:.2f}x; tile capacity {cap})")
 
 
 if __name__ == "__main__":
