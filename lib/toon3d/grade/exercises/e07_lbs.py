@@ -58,9 +58,7 @@ def _hint(got, point, joints, weights, mats):
         return np.abs(got - x).max() < 1e-6
 
     rows = np.swapaxes(mats, -1, -2)
-    if near(_oracle(point, joints, weights, rows)) or near(
-            np.einsum("k,kij,j->i", weights, mats[joints][:, :3, :3], point)
-            + np.einsum("k,ki->i", weights, mats[joints][:, 3, :3])):
+    if near(_oracle(point, joints, weights, rows)):
         return ("the matrices act on column vectors (translation in the last column): use "
                 "S @ [x, y, z, 1], not [x, y, z, 1] @ S")
     if near(np.einsum("k,kij,j->i", weights, mats[joints][:, :3, :3], point)):
@@ -69,7 +67,8 @@ def _hint(got, point, joints, weights, mats):
         return "the moved positions are added, not blended: multiply each by its weight"
     if near(_oracle(point, joints, np.full(len(joints), 1.0 / len(joints)), mats)):
         return "every influence counts equally here: use the weights"
-    if near(_oracle(point, joints[:1], np.ones(1), mats)):
+    first = _oracle(point, joints[:1], np.ones(1), mats)
+    if len(joints) > 1 and (near(first) or near(weights[0] * first)):
         return "only the first influence is used: blend over all of them"
     return None
 
@@ -91,8 +90,11 @@ def shared_point(student):
         box = skin.box_character()
         r = skin.pose_from_angles(box.skeleton, {"l_shin": [1.2, 0.0, 0.0], "l_thigh": [-0.4, 0, 0]})
         mats = np.asarray(skin.skinning_matrices(box.skeleton, skin.rotations_from_vectors(r)))
-    shared = np.flatnonzero(np.asarray(box.weights)[:, 1] > 0)
-    for i in shared[:4]:
+    # the shared points of the bent leg: thigh-shin at the knee, pelvis-thigh at the hip
+    leg = [box.skeleton.index("l_thigh"), box.skeleton.index("l_shin")]
+    shared = [i for i in np.flatnonzero(np.asarray(box.weights)[:, 1] > 0)
+              if set(np.asarray(box.joints)[i]) & set(leg)]
+    for i in shared[::2]:
         _check(student, np.asarray(box.points)[i], np.asarray(box.joints)[i].astype(np.int64),
                np.asarray(box.weights)[i], mats)
 

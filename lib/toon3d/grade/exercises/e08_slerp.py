@@ -48,8 +48,12 @@ def _nlerp(q0, q1, t):
 
 
 def _hint(got, q0, q1, t):
+    right = slerp(q0, q1, t)
+
     def near(a):
-        return min(np.abs(got - a).max(), np.abs(got + a).max()) < 1e-6
+        # a mistake is recognised only where it gives a different rotation from the right one
+        differs = min(np.abs(right - a).max(), np.abs(right + a).max()) > 1e-4
+        return differs and min(np.abs(got - a).max(), np.abs(got + a).max()) < 1e-6
 
     if abs(np.dot(q0, q1)) < 0.999 and 0.05 < t < 0.95:
         if near(_long_way(q0, q1, t)) and np.dot(q0, q1) < 0:
@@ -84,6 +88,8 @@ def ends(student, q0, q1):
 def random_pairs(student, pair, t):
     q0, q1 = pair
     got = _check(student, q0, q1, t)
+    if abs(float(np.dot(q0, q1))) < 1e-6:
+        return  # a half turn apart: two arcs are equally short, and SciPy picks one of them
     want = _wxyz(Slerp([0.0, 1.0], Rotation.concatenate([_scipy(q0), _scipy(q1)]))([t])[0])
     same_rotation(got, want, atol=1e-7, what="the rotation (SciPy's Slerp)",
                   inputs=dict(q0=q0, q1=q1, t=t), hint=_hint(got, q0, q1, t))
