@@ -128,7 +128,7 @@ def sprite_centres(image, colours=None, n=None):
 
 def _coloured(mesh, colours, where):
     colours = np.asarray(colours, dtype=float)
-    getattr(mesh, where)["colour"] = (np.clip(colours, 0, 1) * 255).astype(np.uint8)
+    getattr(mesh, where)["colour"] = np.round(np.clip(colours, 0, 1) * 255).astype(np.uint8)
 
 
 def show_points(cam, points, *, colours=None, size=14, spheres=True):
@@ -176,6 +176,33 @@ def show_polygons(cam, points, faces, *, face_colours=None, vertex_colours=None,
                            text_color="black", shape_opacity=0.0, show_points=False,
                            always_visible=True)
     return _finish(p)
+
+
+def render(cam, points, faces, *, face_colours=None, vertex_colours=None, culling=None,
+           background="white"):
+    """Off screen: the unshaded mesh (flat face colours, or vertex colours
+    blended) as VTK draws it, ``(H, W, 3)`` floats."""
+    p = plotter(cam, off_screen=True, background=background)
+    mesh = polydata(points, faces)
+    kw = dict(lighting=False, culling=culling)
+    if vertex_colours is not None:
+        _coloured(mesh, vertex_colours, "point_data")
+        p.add_mesh(mesh, scalars="colour", rgb=True, **kw)
+    elif face_colours is not None:
+        _coloured(mesh, face_colours, "cell_data")
+        p.add_mesh(mesh, scalars="colour", rgb=True, **kw)
+    else:
+        p.add_mesh(mesh, color="lightsteelblue", **kw)
+    image = screenshot(p)
+    p.close()
+    return image
+
+
+def colours_present(image, colours, min_pixels=1):
+    """Which of ``colours`` (``(K, 3)`` floats) appear in ``image``: ``(K,)`` bool."""
+    img = np.round(np.clip(np.asarray(image), 0, 1) * 255).astype(np.uint8).reshape(-1, 3)
+    want = np.round(np.clip(np.asarray(colours), 0, 1) * 255).astype(np.uint8)
+    return np.array([np.sum(np.all(img == c, axis=-1)) >= min_pixels for c in want])
 
 
 def render_sprites(cam, points, *, faces=None, size=11):
