@@ -106,3 +106,87 @@ def test_random_bytes_are_refused():
                 read_image(data, name=f"noise{i}{suffix}")
             except FormatError:
                 pass
+
+
+# -- the two ways of scanning run-length streams agree --------------------------------
+
+def _outcome(f):
+    try:
+        return "ok", f()
+    except FormatError as e:
+        return "error", str(e)
+
+
+def _agree(a, b):
+    if a[0] != b[0]:
+        return False
+    return np.array_equal(a[1], b[1]) if a[0] == "ok" else a[1] == b[1]
+
+
+def test_bmp_rle_vector_scan_equals_the_loop():
+    """Pointer doubling finds the same runs, and raises the same errors at the
+    same offsets, as walking the opcodes one at a time, on valid and mangled streams."""
+    from toon3d.texture import bmp
+    from toon3d.texture._binary import Bytes
+
+    rng = np.random.default_rng(8)
+    decoded = 0
+    for trial in range(600):
+        w, h = int(rng.integers(1, 20)), int(rng.integers(1, 8))
+        kind = trial % 3
+        if kind == 2:
+            bits, stream = 8, rng.integers(0, 256, int(rng.integers(0, 80))).astype(np.uint8).tobytes()
+        else:
+            bits = 8 if kind == 0 else 4
+            stream = rle_encode(rng.integers(0, 1 << bits, (h, w)), bits)
+        s = bytearray(stream)
+        for _ in range(int(rng.integers(0, 4))):
+            if s:
+                s[rng.integers(0, len(s))] = rng.integers(0, 256)
+        if rng.integers(0, 3) == 0:
+            s = s[:rng.integers(0, len(s) + 1)]
+        data = make_bmp(w, h, bits, bytes(s), compression=1 if bits == 8 else 2,
+                        palette=random_palette(1 << bits))
+        src = Bytes(data, "x.bmp")
+        head, offset = bmp._header(src), int.from_bytes(data[10:14], "little")
+        loop = _outcome(lambda: bmp._rle(src, head, offset, "loop"))
+        vector = _outcome(lambda: bmp._rle(src, head, offset, "vector"))
+        assert _agree(loop, vector), (trial, loop[0], vector[0])
+        decoded += loop[0] == "ok"
+    assert 100 < decoded < 600
+
+
+def test_tga_rle_vector_scan_equals_the_loop():
+    from toon3d.texture import tga
+    from toon3d.texture._binary import Bytes
+
+    rng = np.random.default_rng(9)
+    decoded = 0
+    for trial in range(600):
+        size, n = int(rng.integers(1, 5)), int(rng.integers(1, 300))
+        if trial % 2:
+            data = rng.integers(0, 256, int(rng.integers(0, 400))).astype(np.uint8).tobytes()
+        else:  # a valid stream, perhaps cut short
+            px = [bytes(rng.integers(0, 3, size).astype(np.uint8)) for _ in range(n)]
+            data = make_tga(px, n, 1, 8 * size, 10)[18:]
+            data = data[:rng.integers(len(data) // 2, len(data) + 1)]
+        src = Bytes(data, "x.tga")
+        loop = _outcome(lambda: tga._rle(src, 0, n, size, "loop"))
+        vector = _outcome(lambda: tga._rle(src, 0, n, size, "vector"))
+        assert _agree(loop, vector), (trial, loop, vector)
+        decoded += loop[0] == "ok"
+    assert decoded > 100
+
+
+def test_chain_unfolds_a_linked_list():
+    from toon3d.texture._binary import chain
+
+    rng = np.random.default_rng(10)
+    for _ in range(50):
+        n = int(rng.integers(1, 2000))
+        successor = np.arange(n) + rng.integers(1, 9, n)
+        want, p = [], 0
+        while p < n:
+            want.append(p)
+            p = successor[p]
+        np.testing.assert_array_equal(chain(successor, 0), want)

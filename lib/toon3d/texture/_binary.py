@@ -88,6 +88,59 @@ def run_gather(starts, counts, steps, total):
     counts = np.asarray(counts, dtype=np.int64)
     steps = np.asarray(steps, dtype=np.int64)
     first = np.cumsum(counts) - counts  # output index where each packet begins
-    k = np.repeat(np.arange(len(counts)), counts)
-    i = np.arange(total, dtype=np.int64) - first[k]
-    return starts[k] + steps[k] * i
+    # Output j of packet k reads starts[k] + steps[k] (j - first[k]): an offset
+    # and a slope per packet, spread over its outputs by two repeats.
+    base = np.repeat(starts - steps * first, counts)
+    return base + np.repeat(steps, counts) * np.arange(total, dtype=np.int64)
+
+
+def gather_pixels(data: bytes, offsets, size: int) -> np.ndarray:
+    """``(len(offsets), size)`` uint8: the ``size`` bytes at each offset, read
+    as rows of a sliding-window view (one row copy per pixel, not ``size``
+    separate element reads)."""
+    buf = np.frombuffer(data, np.uint8)
+    if size == 1:
+        return buf[offsets][:, None]
+    windows = np.lib.stride_tricks.sliding_window_view(buf, size)
+    return windows[offsets]
+
+
+#: The most memory (bytes) the doubling tables of :func:`chain` may take;
+#: past it a decoder falls back to its one-packet-at-a-time scan.
+CHAIN_MEMORY = 1 << 28
+
+
+def chain(successor, start: int):
+    """The positions of a linked chain, found without walking it.
+
+    A run-length stream is a chain: packet ``k + 1`` starts where packet
+    ``k`` ends, and where that is depends only on packet ``k``'s header. So
+    compute a successor for *every* position at once (most are not packet
+    starts, it does not matter), then jump by 1, 2, 4, 8 ... packets by
+    composing the successor with itself (pointer doubling), and unfold the
+    chain from ``start`` in ``log2(packets)`` vectorised steps.
+
+    Args:
+      successor: ``(L,)`` int, for each position the next one (greater than
+        it), or ``>= L`` where the stream ends or the position is final.
+      start: the first position.
+    Returns:
+      the chain's positions in increasing order (all ``< L``), or None when
+      the doubling tables would exceed :data:`CHAIN_MEMORY`.
+    """
+    n = len(successor)
+    if not 0 <= start < n:
+        return np.zeros(0, np.int64)
+    dtype = np.int32 if n < (1 << 31) - 1 else np.int64
+    table = np.append(np.minimum(successor, n), n).astype(dtype)  # position n is the sink
+    levels = [table]
+    while levels[-1][start] != n:
+        if (len(levels) + 1) * table.nbytes > CHAIN_MEMORY:
+            return None
+        t = levels[-1]
+        levels.append(t[t])  # jump twice as far
+    found = np.array([start], dtype)
+    for jump in reversed(levels[:-1]):
+        ahead = jump[found]
+        found = np.concatenate([found, ahead[ahead < n]])
+    return np.sort(found).astype(np.int64)

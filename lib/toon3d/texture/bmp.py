@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from toon3d.texture._binary import Bytes, check_size
+from toon3d.texture._binary import Bytes, chain, check_size, gather_pixels, run_gather
 
 BI_RGB, BI_RLE8, BI_RLE4, BI_BITFIELDS, BI_JPEG, BI_PNG, BI_ALPHABITFIELDS = range(7)
 _OS2_HUFFMAN, _OS2_RLE24 = 3, 4
@@ -164,11 +164,13 @@ def _palette(src: Bytes, h: dict, data_offset: int) -> np.ndarray:
 
 
 def _apply_palette(palette: np.ndarray, index: np.ndarray, bits: int) -> np.ndarray:
-    full = np.zeros((1 << bits, 3), np.uint8)  # indices past the palette read black
-    full[:len(palette)] = palette
+    full = np.zeros((1 << bits, 4), np.uint8)  # indices past the palette read black
+    full[:len(palette), :3] = palette
     if np.all(palette[:, :1] == palette):
         return full[:, 0][index]
-    return full[index]
+    # One 4-byte word per colour: a single gather per pixel instead of three.
+    words = full.view("<u4")[:, 0][index]
+    return words.view(np.uint8).reshape(*index.shape, 4)[..., :3]
 
 
 def _raw(src: Bytes, h: dict, offset: int) -> np.ndarray:
@@ -218,9 +220,95 @@ def _bitfields(src: Bytes, value: np.ndarray, masks) -> np.ndarray:
     return np.stack(channels, axis=-1)
 
 
-def _rle(src: Bytes, h: dict, offset: int) -> np.ndarray:
-    """Run-length decoding: one pass over the opcodes to find the runs (the
-    scan RLE demands), then one vectorised gather that writes every pixel."""
+#: Streams shorter than this are scanned opcode by opcode (faster there).
+VECTOR_SCAN_BYTES = 4096
+
+
+def _rle(src: Bytes, h: dict, offset: int, method: str = "auto") -> np.ndarray:
+    """Run-length decoding: find the runs (each opcode's place depends on the
+    one before), then one vectorised gather writes every pixel.
+
+    ``method``: ``"loop"`` walks the opcodes one at a time (the reference);
+    ``"vector"`` finds them all at once by pointer doubling; ``"auto"`` uses
+    the loop for short streams."""
+    if method == "vector" or (method == "auto" and len(src) - offset > VECTOR_SCAN_BYTES):
+        runs = _runs_vector(src, h, offset)
+        if runs is not None:
+            unit = 3 if h["compression"] == _OS2_RLE24 else 1
+            return _fill_runs(src.data, h["width"], h["height"], *runs,
+                              h["compression"] == BI_RLE4, unit)
+    return _rle_loop(src, h, offset)
+
+
+def _runs_vector(src: Bytes, h: dict, offset: int):
+    """The runs of an RLE stream without a Python loop over opcodes: every
+    even offset's successor, :func:`chain` from the first, then the pen
+    position before each opcode by (segmented) cumulative sums."""
+    w, hgt, kind = h["width"], h["height"], h["compression"]
+    unit = 3 if kind == _OS2_RLE24 else 1
+    rle4 = kind == BI_RLE4
+    buf = np.frombuffer(src.data, np.uint8)
+    n_bytes = len(buf)
+    p = offset + 2 * np.arange(max(0, (n_bytes - offset) // 2))  # every opcode has 2 bytes
+    n, c = buf[p].astype(np.int64), buf[p + 1].astype(np.int64)
+    b2 = np.where(p + 2 < n_bytes, buf[np.minimum(p + 2, n_bytes - 1)], 0).astype(np.int64)
+    b3 = np.where(p + 3 < n_bytes, buf[np.minimum(p + 3, n_bytes - 1)], 0).astype(np.int64)
+    run, eol, eob = n > 0, (n == 0) & (c == 0), (n == 0) & (c == 1)
+    delta, lit = (n == 0) & (c == 2), (n == 0) & (c >= 3)
+    length = np.where(rle4, (c + 1) // 2, c * unit)
+    advance = np.select([run, delta, lit], [2 if unit == 1 else 4, 4, 2 + length + (length & 1)], 2)
+    needs = np.select([run, delta, lit], [2 if unit == 1 else 4, 4, 2 + length], 2)
+    broken = p + needs > n_bytes
+    sink = len(p)
+    successor = np.where(eob | broken, sink, np.arange(len(p)) + advance // 2)
+    at = chain(successor, 0)
+    if at is None:
+        return None
+    dx = np.select([run[at], lit[at], delta[at]], [n[at], c[at], b2[at]], 0)
+    dy = np.select([eol[at], delta[at]], [1, b3[at]], 0)
+    # The pen before each opcode (and after the last): y sums dy; x sums dx since the last
+    # end of line, which puts the pen back at x = 0.
+    y = np.concatenate([[0], np.cumsum(dy)])
+    cx = np.concatenate([[0], np.cumsum(dx)])
+    reset = np.maximum.accumulate(np.concatenate([[0], np.where(eol[at], cx[1:], 0)]))
+    x = cx - reset
+    done = (y >= hgt) | ((y == hgt - 1) & (x >= w))
+    if len(at) and broken[at[-1]]:
+        done = done[:-1]  # an opcode cut off by the end of the file is never drawn
+    stop = int(np.argmax(done)) if done.any() else None
+    if stop is None:
+        last = int(at[-1]) if len(at) else -1
+        if len(at) and eob[last]:
+            stop = len(at) - 1  # the end-of-bitmap marker draws nothing
+        else:
+            _truncated(src, offset, last, broken, successor, run, delta, length, n_bytes)
+    k = at[:stop]
+    draws = (run[k] | lit[k])
+    xs, ys = x[:stop][draws], y[:stop][draws]
+    k = k[draws]
+    take = np.minimum(np.where(run[k], n[k], c[k]), w - xs)
+    keep = take > 0  # a run past the row's end is cut there (as Pillow does)
+    dest = ys * w + xs
+    start = np.where(run[k], p[k] + 1, p[k] + 2)
+    return dest[keep], take[keep], start[keep], np.where(run[k], 0, 1)[keep]
+
+
+def _truncated(src, offset, last, broken, successor, run, delta, length, n_bytes):
+    """Raise the error the opcode-by-opcode scan raises where the stream ends early."""
+    if last < 0 or not broken[last]:  # no room left for the next opcode
+        pos = offset if last < 0 else offset + 2 * int(successor[last])
+        raise src.error("an RLE opcode or the end-of-bitmap marker", "the end of the file", pos)
+    pos = offset + 2 * last
+    if run[last]:
+        raise src.error("a 3-byte RLE24 pixel", "the end of the file", pos + 1)
+    if delta[last]:
+        raise src.error("the two bytes of an RLE delta", "the end of the file", pos + 2)
+    raise src.error(f"{int(length[last])} bytes of literal RLE pixels", f"{n_bytes - pos - 2}",
+                    pos + 2)
+
+
+def _rle_loop(src: Bytes, h: dict, offset: int) -> np.ndarray:
+    """Run-length decoding one opcode at a time, then one vectorised gather."""
     w, hgt, kind = h["width"], h["height"], h["compression"]
     unit = 3 if kind == _OS2_RLE24 else 1  # bytes per pixel value (RLE24 is OS/2's)
     rle4 = kind == BI_RLE4
@@ -270,30 +358,38 @@ def _rle(src: Bytes, h: dict, offset: int) -> np.ndarray:
 def _fill_runs(data, w, hgt, dest, count, start, step, rle4, unit):
     shape = (hgt * w, 3) if unit == 3 else (hgt * w,)
     out = np.zeros(shape, np.uint8)  # pixels no run reaches keep index 0, as in Pillow
-    if not count:
+    if not len(count):
         return out.reshape(hgt, w, *shape[1:])
     dest, count = np.asarray(dest, np.int64), np.asarray(count, np.int64)
     start, step = np.asarray(start, np.int64), np.asarray(step, np.int64)
     keep = dest < hgt * w  # a delta may move past the last row
     dest, count, start, step = dest[keep], count[keep], start[keep], step[keep]
     total = int(count.sum())
-    k = np.repeat(np.arange(len(count)), count)
-    i = np.arange(total, dtype=np.int64) - (np.cumsum(count) - count)[k]
-    target = dest[k] + i
     buf = np.frombuffer(data, np.uint8)
     if rle4:
-        # Nibble units: a run alternates the byte's high and low nibbles, a
-        # literal block walks through them.
-        nib = 2 * start[k] + np.where(step[k] == 0, i % 2, i)
-        byte = buf[nib // 2]
-        values = np.where(nib % 2 == 0, byte >> 4, byte & 15).astype(np.uint8)
+        # Nibble units: a run alternates the byte's high and low nibbles (nibble
+        # 2 start + i % 2), a literal block walks through them (2 start + i).
+        i = run_gather(np.zeros_like(count), count, np.ones_like(count), total)
+        nib = np.repeat(2 * start, count) + np.where(np.repeat(step, count) == 0, i % 2, i)
+        byte = buf[nib >> 1]
+        values = np.where(nib & 1, byte & 15, byte >> 4).astype(np.uint8)
     elif unit == 3:
-        at = start[k] + 3 * step[k] * i
-        values = buf[at[:, None] + np.array([2, 1, 0])]  # BGR -> RGB
+        at = run_gather(start, count, 3 * step, total)
+        values = gather_pixels(data, at, 3)[:, ::-1]  # BGR -> RGB
     else:
-        values = buf[start[k] + step[k] * i]
-    ok = target < hgt * w
-    out[target[ok]] = values[ok]
+        # Most pixels come from runs: repeat each run's byte, then overwrite the
+        # literal blocks' pixels in place.
+        values = np.repeat(buf[start], count)
+        lit = step > 0
+        if lit.any():
+            first = np.cumsum(count) - count
+            n_lit = int(count[lit].sum())
+            values[run_gather(first[lit], count[lit], np.ones(int(lit.sum()), np.int64), n_lit)] = \
+                buf[run_gather(start[lit], count[lit], step[lit], n_lit)]
+    if total and int(dest[0]) == 0 and np.array_equal(dest[1:], (dest + count)[:-1]):
+        out[:total] = values  # the runs tile the image from its first pixel: no scatter needed
+    else:  # runs are cut at their row's end, so every target lies inside the image
+        out[run_gather(dest, count, np.ones_like(count), total)] = values
     return out.reshape(hgt, w, *shape[1:])
 
 

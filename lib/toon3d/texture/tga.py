@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from toon3d.texture._binary import Bytes, check_size, run_gather
+from toon3d.texture._binary import Bytes, chain, check_size, gather_pixels, run_gather
 
 _FOOTER = b"TRUEVISION-XFILE.\x00"
 _KINDS = {1: "colour-mapped", 2: "true-colour", 3: "grey"}
@@ -117,9 +117,74 @@ def _decode(src, pixels, base, bits, palette, map_first):
     return palette[index]
 
 
-def _rle(src: Bytes, pos: int, n_pixels: int, size: int) -> np.ndarray:
-    """Run-length decoding: one pass over the packet headers (each header's
-    place depends on the packet before it), then one vectorised gather."""
+#: Streams shorter than this are scanned packet by packet (it is faster there).
+VECTOR_SCAN_BYTES = 4096
+
+
+def _rle(src: Bytes, pos: int, n_pixels: int, size: int, method: str = "auto") -> np.ndarray:
+    """Run-length decoding: find the packets (each header's place depends on
+    the packet before it), then write every pixel with one vectorised gather.
+
+    ``method`` picks how the packets are found: ``"loop"``, one at a time;
+    ``"vector"``, all at once by pointer doubling (:func:`chain`); ``"auto"``
+    the loop for short streams."""
+    if method == "vector" or (method == "auto" and len(src) - pos > VECTOR_SCAN_BYTES
+                              and _bytes_per_packet(src.data, pos, size) < 32):
+        found = _packets_vector(src, pos, n_pixels, size)
+        if found is not None:
+            starts, counts, steps = found
+            return gather_pixels(src.data, run_gather(starts, counts, steps, n_pixels), size)
+    return _rle_loop(src, pos, n_pixels, size)
+
+
+def _bytes_per_packet(data: bytes, pos: int, size: int, sample: int = 256) -> float:
+    """The mean packet length over the first ``sample`` packets. Doubling costs
+    about log2(packets) passes over every byte, the loop one step per packet,
+    so the vectorised scan pays off only when packets are short."""
+    start, end = pos, len(data)
+    for _ in range(sample):
+        if pos >= end:
+            break
+        h = data[pos]
+        pos += 1 + (size if h & 0x80 else ((h & 0x7F) + 1) * size)
+    return (pos - start) / sample
+
+
+def _packets_vector(src: Bytes, pos: int, n_pixels: int, size: int):
+    """Every packet's pixel source, count and step, without a Python loop over
+    packets (None if the stream is too long for the doubling tables)."""
+    head = np.frombuffer(src.data, np.uint8)[pos:].astype(np.int64)
+    run = head >= 0x80
+    count = (head & 0x7F) + 1
+    ends = np.arange(len(head)) + 1 + np.where(run, size, count * size)  # one past each packet
+    at = chain(ends, 0)
+    if at is None:
+        return None
+    if not len(at):
+        raise src.error(f"an RLE packet header ({n_pixels} pixels still to decode)",
+                        "the end of the file", pos)
+    counts = count[at]
+    total = np.cumsum(counts)
+    need = int(np.searchsorted(total, n_pixels)) + 1  # packets up to the one that fills the image
+    if need > len(at):  # the chain left the file before the image was full
+        last = int(at[-1])
+        if ends[last] > len(head):
+            n = int(count[last])
+            raise src.error(f"{'one pixel' if run[last] else f'{n} pixels'} of an RLE packet",
+                            f"{len(head) - last - 1} bytes", pos + last + 1)
+        raise src.error(f"an RLE packet header ({n_pixels - int(total[-1])} pixels still to decode)",
+                        "the end of the file", pos + int(ends[last]))
+    at, counts = at[:need], counts[:need].copy()
+    if ends[at[-1]] > len(head):
+        last, n = int(at[-1]), int(count[at[-1]])
+        raise src.error(f"{'one pixel' if run[last] else f'{n} pixels'} of an RLE packet",
+                        f"{len(head) - last - 1} bytes", pos + last + 1)
+    counts[-1] -= int(total[need - 1]) - n_pixels  # a packet may not run past the image's end
+    return pos + at + 1, counts, np.where(run[at], 0, size)
+
+
+def _rle_loop(src: Bytes, pos: int, n_pixels: int, size: int) -> np.ndarray:
+    """The packet-by-packet scan (the reference the vectorised one is tested against)."""
     data, end = src.data, len(src.data)
     starts, counts, steps = [], [], []
     done = 0
@@ -141,8 +206,7 @@ def _rle(src: Bytes, pos: int, n_pixels: int, size: int) -> np.ndarray:
         n = min(n, n_pixels - done)  # a packet may not run past the image's end
         counts.append(n)
         done += n
-    first = run_gather(starts, counts, steps, n_pixels)
-    return np.frombuffer(data, np.uint8)[first[:, None] + np.arange(size)]
+    return gather_pixels(data, run_gather(starts, counts, steps, n_pixels), size)
 
 
 def _alpha_is_unused(src: Bytes) -> bool:
