@@ -147,11 +147,19 @@ class Checks:
 # Random inputs
 
 
-def for_all(*, examples: int = 40, **strategies):
+class _ShrunkEnough(BaseException):
+    """Raised through hypothesis (a BaseException passes straight through) when
+    a check has spent its shrinking budget; the smallest failure so far is
+    reported instead."""
+
+
+def for_all(*, examples: int = 30, shrink_calls: int = 40, **strategies):
     """Decorator: run the check on inputs drawn by hypothesis strategies, in
     the grading process, derandomised (every student gets the same inputs)
     with no example database. A failure is shrunk to the smallest failing
-    input, which :class:`Mismatch` reports as ``inputs``.
+    input, which :class:`Mismatch` reports as ``inputs``; shrinking stops
+    after ``shrink_calls`` further tries (each is a round trip to the child),
+    keeping the smallest failure found by then.
 
         @checks.test("quat_multiply", weight=2, name="random unit quaternions")
         @for_all(q0=unit_quaternions(), q1=unit_quaternions())
@@ -161,13 +169,22 @@ def for_all(*, examples: int = 40, **strategies):
     from hypothesis import HealthCheck, Phase, Verbosity, given, settings
 
     def decorate(fn):
+        state = {}
+
         @functools.wraps(fn)
         def with_inputs(student, **drawn):
+            if state["failure"] is not None:
+                state["left"] -= 1
+                if state["left"] < 0:
+                    raise _ShrunkEnough()
             try:
                 fn(student, **drawn)
             except (Mismatch, StudentError) as e:
                 if not e.inputs:
                     e.inputs = dict(drawn)
+                # hypothesis only tries smaller inputs once one fails: the latest
+                # failure is the smallest so far
+                state["failure"] = e
                 raise
 
         prop = settings(max_examples=examples, derandomize=True, database=None, deadline=None,
@@ -177,7 +194,11 @@ def for_all(*, examples: int = 40, **strategies):
 
         @functools.wraps(fn)
         def run(student):
-            prop(student)
+            state.update(failure=None, left=shrink_calls)
+            try:
+                prop(student)
+            except _ShrunkEnough:
+                raise state["failure"] from None
 
         # keep the signature of a plain check: run(student)
         run.__signature__ = inspect.Signature(

@@ -168,17 +168,19 @@ class Result:
 # ---------------------------------------------------------------- formatting
 
 
-def fmt(value, limit: int = 400) -> str:
-    """A value for feedback: arrays with up to 8 significant digits."""
+def fmt(value, limit: int = 400, clean: bool = True) -> str:
+    """A value for feedback: arrays with up to 8 significant digits; with
+    ``clean``, round-off residue (4.9e-32) and -0 shown as 0 (for expected and
+    got; inputs are shown as they are, so that the failure can be reproduced)."""
     if isinstance(value, np.ndarray):
-        if value.dtype.kind == "f":  # round-off residue (4.9e-32) and -0 read as 0
+        if clean and value.dtype.kind == "f":
             value = np.where(np.abs(value) < 1e-13, 0.0, value) + 0.0
         text = np.array2string(value, separator=", ", max_line_width=100, threshold=60,
                                formatter={"float_kind": lambda x: f"{x:.8g}"})
     elif isinstance(value, float):
         text = f"{value:.10g}"
     elif isinstance(value, (list, tuple)) and value and all(isinstance(v, np.ndarray) for v in value):
-        text = "(" + ", ".join(fmt(v, limit) for v in value) + ")"
+        text = "(" + ", ".join(fmt(v, limit, clean) for v in value) + ")"
     else:
         text = repr(value)
     text = " ".join(text.split())
@@ -315,7 +317,7 @@ def _run_check(check: Check, student: Student, max_score: float,
         r.score = max_score
     except Mismatch as m:
         r.status, r.message = "failed", m.message
-        r.inputs = {k: fmt(v) for k, v in m.inputs.items()}
+        r.inputs = {k: fmt(v, clean=False) for k, v in m.inputs.items()}
         r.expected = "" if m.expected is None else fmt(m.expected)
         r.got = "" if m.got is None else fmt(m.got)
         if picture and m.picture is not None and not check.hidden:
@@ -323,7 +325,7 @@ def _run_check(check: Check, student: Student, max_score: float,
     except StudentError as e:
         if e.kind == "ReturnValue":  # an answer that is not plain data: a wrong answer
             r.status, r.message = "failed", f"{e.function} {e.message}"
-            r.inputs = {k: fmt(v) for k, v in e.inputs.items()}
+            r.inputs = {k: fmt(v, clean=False) for k, v in e.inputs.items()}
             r.seconds = round(time.perf_counter() - start, 4)
             return r
         r.status = "not implemented" if e.not_implemented else "error"
@@ -332,7 +334,7 @@ def _run_check(check: Check, student: Student, max_score: float,
         if e.kind == "PermissionError" and "forbidden" in e.message:
             r.status = "forbidden"
         r.where = e.where
-        r.inputs = {k: fmt(v) for k, v in e.inputs.items()}
+        r.inputs = {k: fmt(v, clean=False) for k, v in e.inputs.items()}
     except ChildFailure as e:
         r.status, r.message = e.status, e.message
     except Exception as e:  # the check could not use the student's answer

@@ -229,7 +229,8 @@ SLERP_ATOL = 2e-5  # lets through the usual "lerp when nearly equal" shortcut
 
 
 def _long_way(q0, q1, t):
-    """Slerp without choosing the short way: the classic mistake."""
+    """Slerp towards ``q1`` itself, without choosing the short way: the classic
+    mistake, and at a half turn one of the two right answers."""
     q0, q1 = q0 / np.linalg.norm(q0), q1 / np.linalg.norm(q1)
     theta = np.arccos(np.clip(np.dot(q0, q1), -1, 1))
     if np.sin(theta) < 1e-6:
@@ -255,16 +256,18 @@ def _check_slerp(student, q0, q1, t, atol=SLERP_ATOL):
     want = slerp(q0, q1, t)
     n = np.linalg.norm(got)
     hint = None
-    if np.dot(q0, q1) < 0 and 0 < t < 1:
+    cos = np.dot(q0, q1) / (np.linalg.norm(q0) * np.linalg.norm(q1))
+    if cos < -1e-6 and 0 < t < 1:
         hint = diagnose(got, [(_long_way(q0, q1, t), "this is the long way round: when "
                                "q0 . q1 < 0, use -q1 (the same rotation, nearer to q0)")])
     if hint is None and abs(n - 1) > 1e-6:
         hint = f"the result should be a unit quaternion; its length is {n:.6g}"
-    if abs(np.dot(q0, q1)) < 1e-9 * np.linalg.norm(q0) * np.linalg.norm(q1):
-        # Exactly half a turn apart: both ways round are equally short.
-        other = slerp(q0, -q1, t)
-        if min(np.abs(got - other).max(), np.abs(got + other).max()) <= atol:
-            return
+    if abs(cos) < 1e-6:
+        # Half a turn apart: both ways round are (within round-off) equally short,
+        # and which one a rounding error picks is not the student's mistake.
+        for way in (_long_way(q0, q1, t), _long_way(q0, -q1, t)):
+            if min(np.abs(got - way).max(), np.abs(got + way).max()) <= atol:
+                return
     same_rotation(got, want, atol=atol, inputs=inputs, hint=hint,
                   picture=_slerp_picture(student, q0, q1))
 
@@ -289,7 +292,7 @@ def slerp_random(student, pair, t):
 
 
 @checks.test("quat_slerp", weight=1, name="the short way round when q0 . q1 < 0")
-@for_all(pair=quaternion_pairs("opposite"), t=st.floats(0.1, 0.9), examples=30)
+@for_all(pair=quaternion_pairs("opposite"), t=st.floats(0.1, 0.9), examples=20)
 def slerp_short_way(student, pair, t):
     _check_slerp(student, *pair, t)
 
@@ -298,7 +301,7 @@ def slerp_short_way(student, pair, t):
              name="equal, nearly equal and antipodal inputs (sin theta near 0)")
 @for_all(pair=st.one_of(*(quaternion_pairs(k) for k in ("equal", "near", "antipodal",
                                                           "near_antipodal"))),
-         t=times(), examples=30)
+         t=times(), examples=24)
 def slerp_degenerate(student, pair, t):
     _check_slerp(student, *pair, t)
 
