@@ -197,3 +197,19 @@ def test_worker_limits_reach_the_child(tmp_path):
                                 limits=Limits(load_seconds=1))
     assert summary["rows"]["slow"]["total"] == 0
     assert "within 1 s" in summary["rows"]["slow"]["error"]
+
+
+def test_progress_bar_on_a_terminal_and_in_a_log():
+    import io
+
+    class Tty(io.StringIO):
+        def isatty(self):
+            return True
+
+    for stream, tty in ((Tty(), True), (io.StringIO(), False)):
+        bar = batch.Progress(4, stream)
+        for i in range(4):
+            bar.step(f"s{i}: 10/10")
+        text = stream.getvalue()
+        assert "4/4" in text and "s3: 10/10" in text and "[" + "#" * 30 + "]" in text
+        assert ("\r" in text) == tty and text.count("\n") == (1 if tty else 4)

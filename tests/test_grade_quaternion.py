@@ -165,3 +165,38 @@ def test_in_notebook_check_in_a_real_kernel(path, score, tmp_path):
     assert re.search(rf"01-quaternion: {score} points", reports[-1])
     if path == STUB:
         assert "not implemented" in reports[-1]
+
+
+def test_capture_brings_helpers_aliases_and_constants():
+    """The in-notebook check sends the student's functions with what they use:
+    modules under their alias, helper functions, constants; and says what it
+    cannot send."""
+    import threading
+
+    from toon3d.grade import capture
+
+    code = ("import numpy as xp\nfrom numpy import cross\nEPS = 1e-300\nSIGNS = (1, -1, -1, -1)\n"
+            "def _unit(q):\n    return xp.asarray(q, dtype=float) / max(xp.linalg.norm(q), EPS)\n"
+            "quat_conjugate = lambda q: xp.asarray(q, dtype=float) * SIGNS\n"
+            "def quat_multiply(q0, q1):\n    w0, v0, w1, v1 = q0[0], xp.asarray(q0[1:]), q1[0], xp.asarray(q1[1:])\n"
+            "    return xp.concatenate([[w0 * w1 - v0 @ v1], cross(v0, v1) + w0 * v1 + w1 * v0])\n"
+            "def quat_rotate(q, v):\n    q = _unit(q)\n"
+            "    return quat_multiply(quat_multiply(q, xp.concatenate([[0.0], v])), quat_conjugate(q))[1:]\n"
+            "def quat_slerp(q0, q1, t):\n    return LOCK\n")
+    path = FIXTURES.parent / "_capture_probe.py"
+    namespace = {"__name__": "__main__", "__file__": str(path)}
+    import linecache
+
+    linecache.cache[str(path)] = (len(code), None, code.splitlines(True), str(path))
+    exec(compile(code, str(path), "exec"), namespace)
+    namespace["LOCK"] = threading.Lock()
+    sub = capture.from_namespace(namespace, ["quat_multiply", "quat_conjugate", "quat_rotate",
+                                             "quat_to_matrix", "quat_slerp"])
+    sources = "\n".join(c["source"] for c in sub.cells)
+    assert "import numpy as xp" in sources and "from numpy import cross as cross" in sources
+    assert "EPS = 1e-300" in sources and "SIGNS = (1, -1, -1, -1)" in sources
+    assert "def _unit(q):" in sources and sources.index("def _unit") < sources.index("def quat_rotate")
+    assert any("LOCK" in n for n in sub.notes)
+    r = check("01-quaternion", only=["quat_multiply", "quat_conjugate", "quat_rotate"],
+              namespace=namespace, show=False)
+    assert r.score == r.max_score == 5, r.table()
