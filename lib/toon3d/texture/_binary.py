@@ -144,3 +144,32 @@ def chain(successor, start: int):
         ahead = jump[found]
         found = np.concatenate([found, ahead[ahead < n]])
     return np.sort(found).astype(np.int64)
+
+
+def expand_packets(data: bytes, starts, counts, runs, size: int) -> np.ndarray:
+    """The pixels of consecutive run-length packets, ``(sum(counts), size)`` uint8.
+
+    A run packet stores one pixel (``size`` bytes at ``starts[k]``) for
+    ``counts[k]`` outputs; a raw packet stores ``counts[k]`` pixels one after
+    another. Keep exactly the stored pixel bytes (a mask built from the
+    packets' extents drops the headers), then repeat each run's pixel: two
+    passes over the bytes, whatever the mix of packets.
+    """
+    starts = np.asarray(starts, np.int64)
+    counts = np.asarray(counts, np.int64)
+    runs = np.asarray(runs, bool)
+    stored = np.where(runs, 1, counts)  # pixels stored per packet
+    buf = np.frombuffer(data, np.uint8)
+    # Packets do not overlap, so +1 at each start and -1 at each end marks them.
+    edges = np.zeros(len(buf) + 1, np.int8)
+    edges[starts] = 1
+    edges[starts + stored * size] -= 1
+    keep = np.cumsum(edges[:-1], dtype=np.int8).astype(bool)
+    pixels = buf[keep].reshape(-1, size)
+    if not runs.any():
+        return pixels
+    if size in (1, 2, 4):  # repeat whole pixels as single machine words
+        word = {1: np.uint8, 2: np.uint16, 4: np.uint32}[size]
+        reps = np.repeat(np.where(runs, counts, 1), stored)
+        return np.repeat(pixels.view(word)[:, 0], reps).view(np.uint8).reshape(-1, size)
+    return np.repeat(pixels, np.repeat(np.where(runs, counts, 1), stored), axis=0)

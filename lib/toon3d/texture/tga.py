@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from toon3d.texture._binary import Bytes, chain, check_size, gather_pixels, run_gather
+from toon3d.texture._binary import Bytes, chain, check_size, expand_packets
 
 _FOOTER = b"TRUEVISION-XFILE.\x00"
 _KINDS = {1: "colour-mapped", 2: "true-colour", 3: "grey"}
@@ -133,7 +133,7 @@ def _rle(src: Bytes, pos: int, n_pixels: int, size: int, method: str = "auto") -
         found = _packets_vector(src, pos, n_pixels, size)
         if found is not None:
             starts, counts, steps = found
-            return gather_pixels(src.data, run_gather(starts, counts, steps, n_pixels), size)
+            return expand_packets(src.data, starts, counts, steps == 0, size)
     return _rle_loop(src, pos, n_pixels, size)
 
 
@@ -206,7 +206,7 @@ def _rle_loop(src: Bytes, pos: int, n_pixels: int, size: int) -> np.ndarray:
         n = min(n, n_pixels - done)  # a packet may not run past the image's end
         counts.append(n)
         done += n
-    return gather_pixels(data, run_gather(starts, counts, steps, n_pixels), size)
+    return expand_packets(data, starts, counts, np.asarray(steps) == 0, size)
 
 
 def _alpha_is_unused(src: Bytes) -> bool:
