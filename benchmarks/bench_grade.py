@@ -150,6 +150,8 @@ def main():
             rows = {r["student"]: float(r["total"]) for r in csv.DictReader(f)}
         by_kind = {k: [rows[s] for s, kk in kinds.items() if kk == k] for k in
                    ("correct", "wrong", "hostile")}
+        print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} "
+              "(other work on the machine slows both graders alike)")
         print(f"toon3d grade --jobs {JOBS}: {N} submissions "
               f"({len(by_kind['correct'])} correct, {len(by_kind['wrong'])} wrong, "
               f"{len(by_kind['hostile'])} hostile) in {ours * N:.1f} s = {ours:.2f} s per "
