@@ -243,3 +243,13 @@ def test_reach_puts_the_hand_on_the_target():
     s = skin.skinning_matrices(skel, new)[j("l_forearm")]
     np.testing.assert_allclose(s[:3, :3] @ hand + s[:3, 3], target, atol=1e-4)
     np.testing.assert_allclose(new[j("l_thigh")], rot[j("l_thigh")])  # other joints untouched
+
+
+def test_lm_with_reverse_mode_jacobians_takes_the_same_steps(spatial):
+    fk = lambda x: ik.end_effector(spatial, x)  # noqa: E731
+    target = _targets(spatial, 1, seed=9)[0]
+    x0 = jnp.full((5, 3), 0.1)
+    fwd, rev = jax.jit(lambda t: (ik.levenberg_marquardt(fk, t, x0),
+                                  ik.levenberg_marquardt(fk, t, x0, jacobian=jax.jacrev)))(target)
+    assert int(fwd.iterations) == int(rev.iterations)
+    np.testing.assert_allclose(fwd.x, rev.x, atol=1e-10)

@@ -344,3 +344,9 @@ def test_fit_weights_recovers_the_weights_that_made_the_examples():
     inner = (np.asarray(truth[:, 1]) > 0.05) & (np.asarray(truth[:, 1]) < 0.95)
     np.testing.assert_allclose(fit.weights[inner], truth[inner], atol=0.02)
     np.testing.assert_allclose(np.asarray(fit.weights).sum(1), 1.0)
+
+
+def test_joint_index_out_of_range_is_an_error():
+    with pytest.raises(ValueError, match="joint indices must be in \\[0, 2\\); got 0..2"):
+        skin.linear_blend_skin(np.zeros((2, 3)), np.array([[0], [2]], np.int32), np.ones((2, 1)),
+                               np.tile(np.eye(4), (2, 1, 1)))

@@ -110,19 +110,23 @@ def joint_rotations(chain: Chain, params):
 
 def forward(chain: Chain, params):
     """Every joint position and the end effector, ``(L + 1, 3)`` (9.1).
-    One chain — batch with ``jax.vmap``."""
+    One chain — batch with ``jax.vmap``.
+
+    The loop over links is unrolled at trace time (``L`` is static) and the
+    3x3 products are written as broadcast multiply-and-sum: under ``vmap``
+    and ``jacfwd`` XLA then fuses the whole chain into a few elementwise
+    loops, where batched tiny matrix products would each be a separate,
+    slow call on CPU.
+    """
     r = joint_rotations(chain, params)
-
-    def link(carry, x):
-        rot, p = carry
-        r_i, offset = x
-        rot = rot @ r_i
-        p = p + rot @ offset
-        return (rot, p), p
-
-    eye = jnp.eye(3, dtype=r.dtype)
-    (_, _), points = jax.lax.scan(link, (eye, chain.base.astype(r.dtype)), (r, chain.offsets))
-    return jnp.concatenate([chain.base[None].astype(r.dtype), points], axis=0)
+    rot = jnp.eye(3, dtype=r.dtype)
+    p = chain.base.astype(r.dtype)
+    points = [p]
+    for i in range(chain.n_links):
+        rot = jnp.sum(rot[:, :, None] * r[i][None, :, :], axis=1)
+        p = p + jnp.sum(rot * chain.offsets[i].astype(r.dtype)[None, :], axis=1)
+        points.append(p)
+    return jnp.stack(points, axis=0)
 
 
 def end_effector(chain: Chain, params):

@@ -85,18 +85,52 @@ def _r(b):
     return None if b is None else jnp.ravel(b)
 
 
+def _gram(jac):
+    """``J J^T`` (``(m, m)``) as multiply-and-sum, which fuses under vmap."""
+    return jnp.sum(jac[:, None, :] * jac[None, :, :], axis=-1)
+
+
+def solve_spd(a, b):
+    """Solve ``a x = b`` for a small symmetric positive-definite ``a``
+    (``(m, m)``): in closed form (the adjugate) when ``m <= 3`` — a 3D
+    effector's normal equations — so that a vmapped batch of solves is
+    elementwise arithmetic; ``jnp.linalg.solve`` otherwise."""
+    m = a.shape[-1]
+    if m == 1:
+        return b / a[..., 0]
+    if m == 2:
+        det = a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]
+        return jnp.stack([a[1, 1] * b[0] - a[0, 1] * b[1], a[0, 0] * b[1] - a[1, 0] * b[0]]) / det
+    if m == 3:
+        c00 = a[1, 1] * a[2, 2] - a[1, 2] * a[2, 1]
+        c01 = a[1, 2] * a[2, 0] - a[1, 0] * a[2, 2]
+        c02 = a[1, 0] * a[2, 1] - a[1, 1] * a[2, 0]
+        c11 = a[0, 0] * a[2, 2] - a[0, 2] * a[2, 0]
+        c12 = a[0, 1] * a[2, 0] - a[0, 0] * a[2, 1]
+        c22 = a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]
+        det = a[0, 0] * c00 + a[0, 1] * c01 + a[0, 2] * c02
+        return jnp.stack([c00 * b[0] + c01 * b[1] + c02 * b[2],
+                          c01 * b[0] + c11 * b[1] + c12 * b[2],
+                          c02 * b[0] + c12 * b[1] + c22 * b[2]]) / det
+    return jnp.linalg.solve(a, b)
+
+
 def levenberg_marquardt(fk, target, x0, tol=1e-3, max_iters=100, damping=1e-2,
-                        damping_fixed=False, lower=None, upper=None) -> IKResult:
+                        damping_fixed=False, lower=None, upper=None,
+                        jacobian=jax.jacfwd) -> IKResult:
     """Levenberg-Marquardt with Marquardt's scaling ``D = diag(J^T J) + I``.
 
-    One iteration is one Jacobian (``jax.jacfwd``) and one small linear solve;
-    a refused step still counts. With ``damping_fixed=True`` the damping
-    never changes (Gauss-Newton when it is tiny).
+    One iteration is one Jacobian and one small linear solve; a refused step
+    still counts. With ``damping_fixed=True`` the damping never changes
+    (Gauss-Newton when it is tiny). ``jacobian`` is ``jax.jacfwd`` (one
+    forward pass per parameter) or ``jax.jacrev`` (one reverse pass per
+    effector coordinate: cheaper for a 3D effector on a long chain; see
+    ``benchmarks/bench_ik.py``).
     """
     target = jnp.ravel(target)
     f, v0, shape = _flat(fk, x0)
     lo, hi = _r(lower), _r(upper)
-    n = v0.shape[0]
+    m = target.shape[0]
 
     def cond(state):
         _, _, i, err = state
@@ -105,11 +139,15 @@ def levenberg_marquardt(fk, target, x0, tol=1e-3, max_iters=100, damping=1e-2,
     def body(state):
         v, lam, i, err = state
         r = f(v) - target
-        jac = jax.jacfwd(f)(v)
-        jtj = jac.T @ jac
-        scale = jnp.diag(jtj) + 1.0
-        step = jnp.linalg.solve(jtj + lam * jnp.diag(scale) + 1e-12 * jnp.eye(n, dtype=v.dtype),
-                                -jac.T @ r)
+        jac = jacobian(f)(v)
+        # (J^T J + lam D) dx = -J^T r with D = diag(J^T J) + 1. Scaling by
+        # D^(-1/2) and the push-through identity (A^T A + lam I)^-1 A^T =
+        # A^T (A A^T + lam I)^-1 turn the n x n system into an m x m one
+        # (m = 3 for a point effector), solved in closed form.
+        scale = jnp.sum(jac * jac, axis=0) + 1.0
+        jac_s = jac / jnp.sqrt(scale)[None]
+        y = solve_spd(_gram(jac_s) + lam * jnp.eye(m, dtype=v.dtype), -r)
+        step = jnp.sum(jac_s * y[:, None], axis=0) / jnp.sqrt(scale)
         v_new = _project(v + step, lo, hi)
         err_new = jnp.linalg.norm(f(v_new) - target)
         better = err_new < err
@@ -128,15 +166,17 @@ def levenberg_marquardt(fk, target, x0, tol=1e-3, max_iters=100, damping=1e-2,
     return IKResult(v.reshape(shape), i, err)
 
 
-def gauss_newton(fk, target, x0, tol=1e-3, max_iters=100, lower=None, upper=None) -> IKResult:
+def gauss_newton(fk, target, x0, tol=1e-3, max_iters=100, lower=None, upper=None,
+                 jacobian=jax.jacfwd) -> IKResult:
     """Plain Gauss-Newton: Levenberg-Marquardt with a fixed, tiny damping
     (1e-6, enough to keep the solve finite at a singular pose)."""
     return levenberg_marquardt(fk, target, x0, tol, max_iters, damping=1e-6,
-                               damping_fixed=True, lower=lower, upper=upper)
+                               damping_fixed=True, lower=lower, upper=upper, jacobian=jacobian)
 
 
 def damped_least_squares(fk, target, x0, tol=1e-3, max_iters=200, damping=0.05,
-                         max_step=None, lower=None, upper=None) -> IKResult:
+                         max_step=None, lower=None, upper=None,
+                         jacobian=jax.jacfwd) -> IKResult:
     """Damped least squares: ``dx = J^T (J J^T + damping^2 I)^-1 e`` with
     ``e = target - fk(x)``, its length capped at ``max_step`` if given
     (Buss 2004, section 5)."""
@@ -155,9 +195,9 @@ def damped_least_squares(fk, target, x0, tol=1e-3, max_iters=200, damping=0.05,
         if max_step is not None:
             norm = jnp.linalg.norm(e)
             e = e * jnp.minimum(1.0, max_step / jnp.maximum(norm, 1e-30))
-        jac = jax.jacfwd(f)(v)
-        y = jnp.linalg.solve(jac @ jac.T + damping ** 2 * jnp.eye(m, dtype=v.dtype), e)
-        v = _project(v + jac.T @ y, lo, hi)
+        jac = jacobian(f)(v)
+        y = solve_spd(_gram(jac) + damping ** 2 * jnp.eye(m, dtype=v.dtype), e)
+        v = _project(v + jnp.sum(jac * y[:, None], axis=0), lo, hi)
         return v, i + 1, jnp.linalg.norm(f(v) - target)
 
     err0 = jnp.linalg.norm(f(v0) - target)

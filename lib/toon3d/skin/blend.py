@@ -23,6 +23,7 @@ writes it; layer 2, :func:`linear_blend_skin`, is every point at once
 
 from __future__ import annotations
 
+import jax
 import jax.numpy as jnp
 
 from toon3d import quat
@@ -71,19 +72,48 @@ def blend_matrices(joints, weights, skin_matrices):
 def linear_blend_skin(points, joints, weights, skin_matrices):
     """Linear-blend skinning of every point (7.3).
 
+    Computed as structure-of-arrays: the 12 entries of every joint's 3x4
+    matrix form a small ``(12, J)`` table; for each influence, each entry is
+    gathered per point and accumulated with its weight, and the blended
+    matrix is applied entry by entry. Everything is elementwise over points,
+    so XLA fuses it into one pass over the data (see ``benchmarks/bench_skin.py``:
+    several times faster than gathering ``(V, K, 3, 4)`` matrices and
+    contracting them).
+
     Args:
-      points: ``(V, 3)`` bind pose. joints: ``(V, K)`` int. weights: ``(V, K)``.
-      skin_matrices: ``(J, 4, 4)``.
+      points: ``(V, 3)`` bind pose. joints: ``(V, K)`` int, each in ``[0, J)``.
+      weights: ``(V, K)``. skin_matrices: ``(J, 4, 4)``.
     Returns:
       ``(V, 3)``. Differentiable with respect to points, weights and matrices;
       batch poses with ``jax.vmap`` over ``skin_matrices``.
+    Raises:
+      ValueError: shapes disagree, or (for concrete input) a joint index is
+        out of range.
     """
     p = trailing(points, (3,), "points")
-    a = blend_matrices(joints, weights, skin_matrices)
-    if a.shape[0] != p.shape[0]:
+    joints, weights = _influences(joints, weights)
+    m = trailing(skin_matrices, (4, 4), "skin_matrices")
+    if joints.shape[0] != p.shape[0]:
         raise ValueError(f"points and joints must have the same number of rows; "
-                         f"got {p.shape[0]} and {a.shape[0]}")
-    return jnp.einsum("vij,vj->vi", a[..., :3], p) + a[..., 3]
+                         f"got {p.shape[0]} and {joints.shape[0]}")
+    n_joints = m.shape[-3]
+    if not isinstance(joints, jax.core.Tracer) and joints.size and (
+            int(joints.min()) < 0 or int(joints.max()) >= n_joints):
+        raise ValueError(f"joint indices must be in [0, {n_joints}); "
+                         f"got {int(joints.min())}..{int(joints.max())}")
+    table = jnp.swapaxes(m[..., :3, :].reshape(m.shape[:-3] + (n_joints, 12)), -1, -2)
+    acc = [None] * 12
+    for k in range(joints.shape[1]):
+        jk, wk = joints[:, k], weights[:, k]
+        for c in range(12):
+            # The indices were checked above (or come from a traced caller
+            # that promises them), so the gather needs no bounds handling.
+            term = wk * table[c].at[jk].get(mode="promise_in_bounds")
+            acc[c] = term if acc[c] is None else acc[c] + term
+    x, y, z = p[:, 0], p[:, 1], p[:, 2]
+    rows = [acc[4 * i] * x + acc[4 * i + 1] * y + acc[4 * i + 2] * z + acc[4 * i + 3]
+            for i in range(3)]
+    return jnp.stack(rows, axis=-1)
 
 
 # --- dual quaternions: (real, dual), each (..., 4) wxyz ---
