@@ -56,23 +56,26 @@ def vtk_lights(lights):
                              cone_angle=math.degrees(cutoff) if spot else 180.0,
                              exponent=float(np.asarray(lights.spot_exponent)[i]),
                              attenuation_values=tuple(np.asarray(lights.attenuation, float)[i]))
-        light.diffuse_color = colour
-        light.specular_color = colour
-        light.intensity = intensity
+        # vtkLight's own setters: pyvista's colour properties round to 8 bits.
+        light.SetDiffuseColor(*colour)
+        light.SetSpecularColor(*colour)
+        light.SetIntensity(intensity)
         out.append(light)
     return out
 
 
 def _property(actor, material, lights):
-    prop = actor.prop
+    prop = actor.GetProperty()
     ambient = np.asarray(material.emission, float) + np.asarray(lights.ambient, float) * np.asarray(
         material.ambient, float)
-    prop.ambient = 1.0
-    prop.ambient_color = tuple(ambient)
-    prop.diffuse = 1.0
-    prop.specular = 1.0
-    prop.specular_color = tuple(np.asarray(material.specular, float))
-    prop.specular_power = float(material.shininess)
+    # vtkProperty's own setters, in double precision (pyvista's round to 8 bits).
+    prop.SetAmbient(1.0)
+    prop.SetAmbientColor(*ambient)
+    prop.SetDiffuse(1.0)
+    prop.SetDiffuseColor(*np.asarray(material.diffuse, float))
+    prop.SetSpecular(1.0)
+    prop.SetSpecularColor(*np.asarray(material.specular, float))
+    prop.SetSpecularPower(float(material.shininess))
 
 
 def vtk_render(cam, points, faces, *, lights=None, material=None, mode="phong", normals=None,
@@ -86,7 +89,9 @@ def vtk_render(cam, points, faces, *, lights=None, material=None, mode="phong", 
       mode: ``"flat"`` or ``"phong"`` (VTK lights per fragment), or
         ``"unlit"``: ``vertex_colours`` ``(V, 3)`` interpolated with no
         lighting (how toon3d's Gouraud colours are checked).
-      normals: ``(V, 3)`` vertex normals for ``"phong"`` (default VTK's own).
+      normals: ``(V, 3)`` vertex normals for ``"phong"``, or ``"vtk"`` for the
+        smooth normals VTK computes from the mesh (without either, VTK lights
+        with face normals).
       uv: ``(V, 2)`` and ``texture`` ``(h, w, 3)`` floats: the texel multiplies
         the colour, sampled ``"nearest"`` or ``"bilinear"``.
     """
@@ -100,7 +105,11 @@ def vtk_render(cam, points, faces, *, lights=None, material=None, mode="phong", 
         actor = p.add_mesh(mesh, scalars="colour", rgb=True, lighting=False, **kw)
         actor.prop.ambient, actor.prop.diffuse = 0.0, 1.0
     else:
-        if normals is not None:
+        if isinstance(normals, str) and normals == "vtk":
+            # VTK's own smooth normals, from the mesh alone (vtkPolyDataNormals).
+            mesh = mesh.compute_normals(cell_normals=False, point_normals=True,
+                                        split_vertices=False, consistent_normals=False)
+        elif normals is not None:
             mesh.point_data["Normals"] = np.asarray(normals, dtype=float)
             mesh.point_data.active_normals_name = "Normals"
         for light in vtk_lights(lights):
@@ -178,6 +187,29 @@ def show_row(images, titles=None, *, size=2.6, notes=None):
     return axes[0]
 
 
+def show_grid(rows, titles=None, *, row_labels=None, notes=None, size=2.4):
+    """A grid of images: ``rows`` is a list of rows (lists of images);
+    ``titles`` for the columns, ``row_labels`` down the left, ``notes`` (a
+    list of rows of strings) under each image."""
+    import matplotlib.pyplot as plt
+
+    n_rows, n_cols = len(rows), max(len(r) for r in rows)
+    fig, axes = plt.subplots(n_rows, n_cols, figsize=(size * n_cols, size * n_rows * 0.95),
+                             layout="constrained", squeeze=False)
+    for i, row in enumerate(rows):
+        for j, im in enumerate(row):
+            ax = axes[i, j]
+            ax.imshow(np.clip(np.asarray(im), 0, 1), interpolation="nearest")
+            ax.set_xticks([]), ax.set_yticks([])
+            if i == 0 and titles:
+                ax.set_title(titles[j], fontsize=9)
+            if j == 0 and row_labels:
+                ax.set_ylabel(row_labels[i], fontsize=9)
+            if notes and notes[i] and notes[i][j]:
+                ax.set_xlabel(notes[i][j], fontsize=8)
+    return axes
+
+
 def cosine_law(angles_degrees, measured, *, title="Lambert: diffuse light against the angle"):
     """The diffuse intensity toon3d computes at each angle between normal and
     light, over ``max(0, cos)``."""
@@ -216,13 +248,17 @@ def normals_under_scale(points, tangents, right, wrong, *, title=None):
     t = np.asarray(tangents)[:, :2]
     fig, ax = plt.subplots(figsize=(6, 3.6), layout="constrained")
     ax.plot(*np.vstack([points, points[:1]]).T, c="k", lw=1)
-    ax.quiver(*points.T, *right.T, color="seagreen", scale=9, width=0.004,
-              label="(M⁻¹)ᵀ n: perpendicular")
-    ax.quiver(*points.T, *wrong.T, color="crimson", scale=9, width=0.004, label="M n: tilted")
+    arrow = 0.35 * np.ptp(points, axis=0).max() / 4
+    ax.quiver(*points.T, *(arrow * right).T, color="seagreen", angles="xy", scale_units="xy",
+              scale=1, width=0.004, label="(M⁻¹)ᵀ n: perpendicular")
+    ax.quiver(*points.T, *(arrow * wrong).T, color="crimson", angles="xy", scale_units="xy",
+              scale=1, width=0.004, label="M n: tilted")
+    lo, hi = points.min(0) - 1.3 * arrow, points.max(0) + 1.3 * arrow
+    ax.set_xlim(lo[0], hi[0]), ax.set_ylim(lo[1], hi[1])
     cos_wrong = np.abs(np.sum(wrong * t, -1)) / np.linalg.norm(t, axis=-1)
     ax.set_aspect("equal")
     ax.set_title(title or f"M n is off the perpendicular by up to "
                  f"{np.degrees(np.arcsin(np.clip(cos_wrong, 0, 1))).max():.1f}°", fontsize=10)
-    ax.legend(fontsize=8, loc="upper right")
+    ax.legend(fontsize=8, loc="center")
     ax.set_xticks([]), ax.set_yticks([])
     return ax
