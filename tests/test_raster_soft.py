@@ -128,6 +128,7 @@ def test_colour_shape_is_checked():
         soft.soft_rasterize(V, F, C[:2], cand, sigma=1.0)
 
 
+@pytest.mark.slow
 def test_fit_recovers_a_triangle():
     true = jnp.array([[6.0, 5.0], [26.0, 9.0], [12.0, 27.0]])
     f = jnp.array([[0, 1, 2]])
@@ -141,6 +142,7 @@ def test_fit_recovers_a_triangle():
     np.testing.assert_allclose(xy, true, atol=0.05)
 
 
+@pytest.mark.slow
 def test_fit_recovers_a_small_mesh():
     # A square of four triangles around a centre vertex, each its own colour.
     true = jnp.array([[5.0, 5.0], [27.0, 6.0], [26.0, 27.0], [6.0, 26.0], [15.0, 17.0]])
