@@ -141,11 +141,16 @@ def main():
         folder, out = work / "class", work / "out"
         folder.mkdir()
         kinds = make_class(folder, out)
+        import resource
+
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         subprocess.run([str(BIN / "toon3d"), "grade", str(folder), "--exercise", "01-quaternion",
                         "--out", str(out), "--jobs", str(JOBS), "--quiet"], check=True,
                        capture_output=True)
         ours = (time.perf_counter() - t0) / N
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = (after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime) / N
         with open(out / "grades.csv") as f:
             rows = {r["student"]: float(r["total"]) for r in csv.DictReader(f)}
         by_kind = {k: [rows[s] for s, kk in kinds.items() if kk == k] for k in
@@ -155,7 +160,8 @@ def main():
         print(f"toon3d grade --jobs {JOBS}: {N} submissions "
               f"({len(by_kind['correct'])} correct, {len(by_kind['wrong'])} wrong, "
               f"{len(by_kind['hostile'])} hostile) in {ours * N:.1f} s = {ours:.2f} s per "
-              f"submission (goal <= 2 s)")
+              f"submission (goal <= 2 s); {cpu:.2f} CPU-seconds per submission (grader, "
+              "workers and sandboxed children)")
         print(f"  scores: correct all 10: {all(s == 10 for s in by_kind['correct'])}; "
               f"wrong {min(by_kind['wrong']):g}-{max(by_kind['wrong']):g}; "
               f"hostile max {max(by_kind['hostile']):g}")
