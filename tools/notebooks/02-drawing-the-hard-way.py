@@ -489,8 +489,11 @@ print("steep line, red 200 on grey 100: red bytes become", sorted({int(grey.bits
 # %%
 rows = as_printed.draw_flat_rows([(7, 16), (60, 40), (7, 90)], epsilon=1e-6)
 print("vertical edge at x = 7: left ends", sorted({min(u, v) for _, u, v in rows}), "(6 on", sum(min(u, v) == 6 for _, u, v in rows), "of", len(rows), "rows)")
+book_rows = as_printed.draw_flat_rows([A, B, C])  # with int x[3], y[3] and i--
+print("DrawFlat, repaired, on A, B, C: rows", book_rows[0][0], "down to", book_rows[-1][0], f"({len(book_rows)} rows; row 16 is A alone)")
 c16 = Canvas.create(10, 2, 16)
-print("16-bit pixel (1, 0): printed address 1, toon3d", c16.pixel_address(1, 0))
+print("16-bit pixel (1, 0): printed address 1, toon3d", c16.pixel_address(1, 0),
+      "| x = width, 'not greater than the width', is still off:", c16.pixel_address(10, 0))
 
 # %% [markdown]
 # ## 12. Exercises
