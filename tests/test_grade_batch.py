@@ -213,3 +213,20 @@ def test_progress_bar_on_a_terminal_and_in_a_log():
         text = stream.getvalue()
         assert "4/4" in text and "s3: 10/10" in text and "[" + "#" * 30 + "]" in text
         assert ("\r" in text) == tty and text.count("\n") == (1 if tty else 4)
+
+
+def test_other_checks_regrade_everyone(tmp_path):
+    klass = tmp_path / "class"
+    klass.mkdir()
+    (klass / "ann.py").write_text(CORRECT)
+    out = tmp_path / "out"
+    first = batch.grade_class([klass], "01-quaternion", out, progress=False)
+    again = batch.grade_class([klass], "01-quaternion", out, progress=False)
+    assert (first["graded"], again["graded"], again["resumed"]) == (1, 0, 1)
+    private = tmp_path / "private"
+    private.mkdir()
+    (private / "e01_quaternion.py").write_text(PRIVATE)
+    assert batch.fingerprint("01-quaternion", [private]) != batch.fingerprint("01-quaternion")
+    third = batch.grade_class([klass], "01-quaternion", out, checks_dirs=[private],
+                              progress=False)
+    assert third["graded"] == 1 and third["rows"]["ann"]["total"] < 10

@@ -118,7 +118,26 @@ def _sign(key: bytes, record: dict) -> str:
     return hmac.new(key, body, hashlib.sha256).hexdigest()
 
 
-def finished(out: Path, entry: Entry, exercise_id: str, key: bytes) -> dict | None:
+def fingerprint(exercise_id: str, checks_dirs=()) -> str:
+    """What the grades depend on besides the submission: the exercise's
+    checks module, the private checks, its entry in book.toml and the sandbox
+    child. A rerun with other checks regrades everyone."""
+    from toon3d import book
+    from toon3d.grade import _child, exercises
+
+    h = hashlib.sha256(repr(book.load().exercise(exercise_id)).encode())
+    module = Path(exercises.__file__).with_name(f"{exercises.module_name(exercise_id)}.py")
+    files = [module, Path(_child.__file__)]
+    for folder in map(Path, checks_dirs):
+        files += [folder / f"{exercises.module_name(exercise_id)}.py", folder / f"{exercise_id}.py"]
+    for f in files:
+        if f.is_file():
+            h.update(f.name.encode() + b"\0" + f.read_bytes())
+    return h.hexdigest()
+
+
+def finished(out: Path, entry: Entry, exercise_id: str, key: bytes,
+             checks: str = "") -> dict | None:
     """The trusted record of an earlier run for this student and file, or None."""
     path = out / entry.student / "grade.json"
     try:
@@ -128,7 +147,7 @@ def finished(out: Path, entry: Entry, exercise_id: str, key: bytes) -> dict | No
         return None
     if not hmac.compare_digest(str(signature), _sign(key, record)):
         return None
-    if record.get("exercise") != exercise_id:
+    if record.get("exercise") != exercise_id or record.get("checks", "") != checks:
         return None
     sha = hashlib.sha256(entry.path.read_bytes()).hexdigest() if entry.path else ""
     if record.get("sha256") != sha or record.get("problem", "") != entry.problem:
@@ -140,7 +159,7 @@ def finished(out: Path, entry: Entry, exercise_id: str, key: bytes) -> dict | No
 
 
 def grade_one(student: str, path: str | None, problem: str, exercise_id: str, out: str,
-              checks_dirs, key: bytes, limits=None) -> dict:
+              checks_dirs, key: bytes, limits=None, checks: str = "") -> dict:
     """Grade one student and write their files; return the grades.csv row
     record. Runs in a worker process."""
     from toon3d.grade import report, runner
@@ -160,6 +179,7 @@ def grade_one(student: str, path: str | None, problem: str, exercise_id: str, ou
         "exercise": exercise_id,
         "sha256": hashlib.sha256(Path(path).read_bytes()).hexdigest() if path else "",
         "problem": problem,
+        "checks": checks,
         "total": result.score,
         "max": result.max_score,
         "functions": {f.name: f.score for f in result.functions},
@@ -232,10 +252,11 @@ def grade_class(targets, exercise_id: str, out: str | Path, jobs: int = 1, check
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     key = _key(out)
+    checks = fingerprint(exercise_id, checks_dirs)
     entries = discover(targets, exercise_id)
     rows, todo = {}, []
     for e in entries:
-        record = finished(out, e, exercise_id, key)
+        record = finished(out, e, exercise_id, key, checks)
         if record is not None:
             rows[e.student] = record
         else:
@@ -245,7 +266,7 @@ def grade_class(targets, exercise_id: str, out: str | Path, jobs: int = 1, check
     if bar:
         bar.done = resumed
     args = [(e.student, str(e.path) if e.path else None, e.problem, exercise_id, str(out),
-             tuple(map(str, checks_dirs)), key, limits) for e in todo]
+             tuple(map(str, checks_dirs)), key, limits, checks) for e in todo]
 
     def finish(record):
         rows[record["student"]] = record
@@ -259,17 +280,28 @@ def grade_class(targets, exercise_id: str, out: str | Path, jobs: int = 1, check
     else:
         import multiprocessing
 
+        from concurrent.futures.process import BrokenProcessPool
+
         ctx = multiprocessing.get_context("spawn")  # JAX is threaded: never fork it
-        with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
-            pending = {pool.submit(grade_one, *a): a for a in args}
-            while pending:
-                done, _ = wait(pending, return_when=FIRST_COMPLETED)
-                for future in done:
-                    a = pending.pop(future)
-                    try:
-                        finish(future.result())
-                    except Exception as exc:  # a worker died: grade it here, never lose it
-                        finish(grade_one(a[0], None, f"the grader failed on this submission: "
-                                                     f"{type(exc).__name__}: {exc}", *a[3:]))
+        tries: dict[str, int] = {}
+        queue = list(args)
+        while queue:  # a dead worker breaks the pool: start another for what is left
+            with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
+                pending = {pool.submit(grade_one, *a): a for a in queue}
+                queue = []
+                while pending:
+                    done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                    for future in done:
+                        a = pending.pop(future)
+                        try:
+                            finish(future.result())
+                        except Exception as exc:
+                            tries[a[0]] = tries.get(a[0], 0) + 1
+                            if isinstance(exc, BrokenProcessPool) and tries[a[0]] < 3:
+                                queue.append(a)
+                            else:  # give up on it with the reason; never stop the batch
+                                finish(grade_one(a[0], None, "the grader failed on this "
+                                                 f"submission: {type(exc).__name__}: {exc}",
+                                                 *a[3:]))
     write_csv(out, rows, functions)
     return {"graded": len(todo), "resumed": resumed, "rows": rows}
