@@ -200,3 +200,31 @@ def test_carve_leaves_out_hidden_folders_wherever_they_are(tmp_path):
     for root in map(Path, _child.read_roots([])):
         assert root.name != "toon3d" and not root.name.startswith("toon3d-")
         assert root != package and package not in root.parents and root not in package.parents
+
+
+def test_the_child_dies_with_its_grader():
+    """A grader killed mid-call (Ctrl-C, OOM, kill -9) leaves no child running."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    script = ("import sys, time\nfrom toon3d.grade.sandbox import Child, sandbox_uid\n"
+              "c = Child([{'name': 'c', 'source': 'def f():\\n    while True:\\n        pass\\n'}],"
+              " ['f'], uid=sandbox_uid())\nc.start()\nprint(c.proc.pid, flush=True)\n"
+              "c.call('f', [], timeout=600)\n")
+    grader = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
+    child = int(grader.stdout.readline())
+    os.kill(grader.pid, signal.SIGKILL)
+    grader.wait()
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline:
+        try:
+            state = Path(f"/proc/{child}/stat").read_text().split()[2]
+        except FileNotFoundError:
+            break
+        if state == "Z":  # killed, waiting for init to reap it
+            break
+        time.sleep(0.05)
+    else:
+        raise AssertionError(f"child {child} outlived its grader")

@@ -216,6 +216,19 @@ def drop_privileges(uid, keep_read_search):
     return True
 
 
+def parent_death_signal(parent):
+    """Die with the grader: SIGKILL when the parent exits (a killed or
+    interrupted grader leaves no child behind). Set after the uid change,
+    which would clear it."""
+    try:
+        _, libc = _libc()
+        libc.prctl(1, 9, 0, 0, 0)  # PR_SET_PDEATHSIG, SIGKILL
+    except (OSError, AttributeError):
+        return
+    if parent and os.getppid() != parent:  # it died before we asked
+        os._exit(1)
+
+
 def set_limits(limits):
     import resource
 
@@ -466,6 +479,7 @@ def main():
     if drop:
         if drop_privileges(int(sandbox["uid"]), keep_read_search=bool(applied["landlock"])):
             applied["uid"] = os.getuid()
+    parent_death_signal(int(config.get("parent", 0)))
     for name in list(sys.modules):  # so that importing them again is seen by the hook
         if any(name == b or name.startswith(b + ".") for b in DANGEROUS + forbid):
             del sys.modules[name]

@@ -158,7 +158,7 @@ class Child:
             raise
         os.close(w)
         self.answers = r
-        self._send(dict(self.config, answer_fd=w))
+        self._send(dict(self.config, answer_fd=w, parent=os.getpid()))
         message = self._receive(self.limits.load_seconds, "running the submission")
         if not isinstance(message, dict) or message.get("loaded") is not True:
             self.close()
