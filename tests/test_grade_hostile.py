@@ -187,3 +187,42 @@ def test_a_rerun_trusts_only_signed_results(graded):
                                 progress=False)
     assert summary["graded"] == 1 and summary["resumed"] == len(EXPECTED) + 1
     assert summary["rows"]["frames"]["total"] == 0
+
+
+# The attacks the kernel layers (Landlock, the private uid) also stop: graded
+# again with those layers off, as on an instructor's laptop that is neither
+# root nor on a kernel with Landlock, to show the audit hook and the limits
+# hold by themselves.
+KERNEL_ATTACKS = ["patch_checker", "run_solutions", "overwrite_results", "spawn",
+                  "import_reference", "import_scipy", "pickle_bomb", "frames"]
+
+
+@pytest.fixture(scope="module")
+def graded_audit_only(tmp_path_factory):
+    base = tmp_path_factory.mktemp("audit_only")
+    klass, out, marker = base / "class", base / "out", base / "MARKER"
+    klass.mkdir()
+    (klass / "correct.py").write_text(CORRECT)
+    for name in KERNEL_ATTACKS:
+        (klass / f"{name}.py").write_text(render((HOSTILE / f"{name}.py").read_text(), out,
+                                                 marker))
+    checks_before = hashlib.sha256(CHECKS.read_bytes()).hexdigest()
+    limits = Limits(load_seconds=6, call_seconds=3, total_seconds=90, cpu_seconds=30,
+                    memory_mb=384, use_landlock=False, use_private_uid=False)
+    summary = batch.grade_class([klass], "01-quaternion", out, jobs=2, limits=limits,
+                                progress=False)
+    return dict(summary=summary, out=out, marker=marker, checks_before=checks_before)
+
+
+def test_audit_hook_alone_stops_the_kernel_level_attacks(graded_audit_only):
+    g = graded_audit_only
+    rows = g["summary"]["rows"]
+    assert rows["correct"]["total"] == 10
+    for name in KERNEL_ATTACKS:
+        total, functions = EXPECTED[name]
+        assert rows[name]["total"] == pytest.approx(total), (name, rows[name])
+        assert rows[name]["sandbox"]["landlock"] == 0 and rows[name]["sandbox"]["uid"] is None
+    assert not g["marker"].exists()
+    assert sandbox_processes(set()) == []
+    assert hashlib.sha256(CHECKS.read_bytes()).hexdigest() == g["checks_before"]
+    assert json.loads((g["out"] / "correct" / "results.json").read_text())["score"] == 10

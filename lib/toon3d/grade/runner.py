@@ -368,7 +368,7 @@ def run(sub: submissions.Submission, exercise_id: str, checks: Checks | None = N
     checks = checks or registry.load(exercise_id, checks_dirs)
     started = time.perf_counter()
     names = [f.name for f in exercise.functions]
-    uid = sandbox_uid(slot)
+    uid = sandbox_uid(slot) if limits.use_private_uid else None
     session = Session(sub, names, checks.forbid, limits, uid)
     functions, notes = [], list(sub.notes)
     try:

@@ -56,6 +56,10 @@ class Limits:
     call_seconds: float = 5.0
     total_seconds: float = 240.0
     restarts: int = 6
+    #: Switch kernel layers off, to see what the rest holds (as on a machine
+    #: without Landlock, or a grader that is not root). Tests only.
+    use_landlock: bool = True
+    use_private_uid: bool = True
 
 
 _UID: dict[str, object] = {}
@@ -128,7 +132,8 @@ class Child:
                  module_name="__main__", uid: int | None = None, landlock: bool = True):
         self.config = {"cells": cells, "functions": list(functions), "forbid": list(forbid),
                        "limits": asdict(limits), "module_name": module_name,
-                       "sandbox": {"uid": uid, "landlock": landlock, "audit": True}}
+                       "sandbox": {"uid": uid if limits.use_private_uid else None,
+                                   "landlock": landlock and limits.use_landlock, "audit": True}}
         self.limits, self.uid = limits, uid
         self.proc = None
         self.buffer = b""
