@@ -83,9 +83,11 @@ def _exercises_list(args) -> int:
 
 def register(subparsers) -> None:
     """Add ``grade`` and ``exercises`` to the ``toon3d`` command."""
+    import argparse
+
     g = subparsers.add_parser(
         "grade", help="grade submissions (one, a class, or export a Gradescope autograder)",
-        description=__doc__.split("\n\n")[1])
+        description=__doc__.split("\n\n")[1], formatter_class=argparse.RawDescriptionHelpFormatter)
     g.add_argument("targets", nargs="+", metavar="SUBMISSION",
                    help=".ipynb/.py files or folders of them, or `export-gradescope`")
     g.add_argument("--exercise", help="the exercise id in book.toml, e.g. 01-quaternion")
