@@ -21,6 +21,7 @@ import time
 import numpy as np
 
 LINKS = 10
+CHUNK = 64  # targets per vmapped chunk of the batch
 
 
 def _timed(fn, *args, repeat=3):
@@ -69,10 +70,12 @@ def run(kind: str, n: int, n_single: int = 20):
     print(f"{kind} chain, {LINKS} links, reach {float(chain.reach):.1f}, tolerance {tol:.0e}, "
           f"{n} fixed-seed reachable targets")
     print(f"  {'method':<24} {'median it':>9} {'p90 it':>7} {'reached':>8} {'one solve':>11} "
-          f"{f'{n} (vmap)':>12} {'per target':>11}")
+          f"{f'{n} (vmap/{CHUNK})':>12} {'per target':>11}")
     rows = {}
     for name, solve in table.items():
-        batch = jax.jit(jax.vmap(solve))
+        # vmap in chunks: each chunk's working set stays in cache and waits
+        # only for its own slowest target (3x faster here than one 10k vmap).
+        batch = jax.jit(lambda g, solve=solve: jax.lax.map(solve, g, batch_size=CHUNK))
         res, t_batch = _timed(batch, goals, repeat=1)
         single = jax.jit(solve)
         jax.block_until_ready(single(goals[0]))
