@@ -40,6 +40,7 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
+import jax
 import jax.numpy as jnp
 
 from toon3d._checks import as_float, safe_norm, trailing
@@ -199,18 +200,26 @@ def combine(*lights: Lights) -> Lights:
 
 
 # ---------------------------------------------------------------- the terms
+#
+# Written component by component ("structure of arrays"): every quantity is
+# an array of the points' batch shape, one light at a time (the Python loop
+# over lights unrolls at trace time; L is small and static). XLA then fuses
+# the whole lighting equation into one elementwise pass over the points,
+# several times faster on a CPU than (..., L, 3) arrays with a trailing axis
+# of 3.
 
 
-def _lift(x, batch_ndim):
-    """Give a per-light array ``(L, ...)`` leading singleton axes to sit
-    beside points with ``batch_ndim`` batch axes: ``(1, ..., 1, L, ...)``."""
-    return x.reshape((1,) * batch_ndim + x.shape)
+def _split(v):
+    return v[..., 0], v[..., 1], v[..., 2]
 
 
-def _unit(v):
-    """``v / |v|`` with the zero vector kept at zero (value and gradient finite)."""
-    n = safe_norm(v)[..., None]
-    return v / jnp.where(n > 0, n, 1.0)
+def _normalize3(x, y, z):
+    """Unit vector and length from components; the zero vector stays zero
+    (value and gradient finite)."""
+    s = x * x + y * y + z * z
+    positive = s > 0
+    inv = jnp.where(positive, jax.lax.rsqrt(jnp.where(positive, s, 1.0)), 0.0)
+    return x * inv, y * inv, z * inv, s * inv
 
 
 def _safe_pow(x, p):
@@ -218,6 +227,28 @@ def _safe_pow(x, p):
     positive = x > 0
     powered = jnp.exp(p * jnp.log(jnp.where(positive, x, 1.0)))
     return jnp.where(positive, powered, jnp.where(p == 0, 1.0, 0.0))
+
+
+def _one_light(lights: Lights, i: int, px, py, pz):
+    """Light ``i`` seen from the points: the unit vector towards it (three
+    arrays) and its strength there (attenuation times spot factor)."""
+    x, y, z, w = (lights.position[i, k].astype(px.dtype) for k in range(4))
+    positional = w != 0
+    wsafe = jnp.where(positional, w, 1.0)
+    # w = 1: the light's point minus the surface point; w = 0: a direction.
+    lx, ly, lz, d = _normalize3(jnp.where(positional, x / wsafe - px, x),
+                                jnp.where(positional, y / wsafe - py, y),
+                                jnp.where(positional, z / wsafe - pz, z))
+    c, k, q = (lights.attenuation[i, j].astype(px.dtype) for j in range(3))
+    falloff = c + k * d + q * d * d
+    att = jnp.where(positional, 1.0 / jnp.where(falloff > 0, falloff, 1.0), 1.0)
+    sx, sy, sz = (lights.spot_direction[i, j].astype(px.dtype) for j in range(3))
+    cos_axis = -(lx * sx + ly * sy + lz * sz)
+    cutoff = lights.spot_cutoff[i].astype(px.dtype)
+    inside = cos_axis >= jnp.cos(jnp.minimum(cutoff, math.pi / 2))
+    spot = jnp.where(inside, _safe_pow(cos_axis, lights.spot_exponent[i].astype(px.dtype)), 0.0)
+    is_spot = positional & (cutoff < math.pi / 2)
+    return (lx, ly, lz), att * jnp.where(is_spot, spot, 1.0)
 
 
 def light_vectors(lights: Lights, points):
@@ -230,23 +261,60 @@ def light_vectors(lights: Lights, points):
       ``(l, strength)``: ``(..., L, 3)`` unit vectors and ``(..., L)`` factors.
     """
     p = trailing(points, (3,), "points")
-    b = p.ndim - 1
-    pos = _lift(lights.position, b).astype(p.dtype)
-    xyz, w = pos[..., :3], pos[..., 3:]
-    positional = w != 0
-    # w = 1: the light's point minus the surface point; w = 0: a direction.
-    to_light = jnp.where(positional, xyz / jnp.where(positional, w, 1.0) - p[..., None, :], xyz)
-    d = safe_norm(to_light)
-    l = _unit(to_light)
-    c = _lift(lights.attenuation, b).astype(p.dtype)
-    falloff = c[..., 0] + c[..., 1] * d + c[..., 2] * d * d
-    att = jnp.where(positional[..., 0], 1.0 / jnp.where(falloff > 0, falloff, 1.0), 1.0)
-    cos_axis = -jnp.sum(l * _lift(lights.spot_direction, b).astype(p.dtype), axis=-1)
-    cutoff = _lift(lights.spot_cutoff, b).astype(p.dtype)
-    inside = cos_axis >= jnp.cos(jnp.minimum(cutoff, math.pi / 2))
-    spot = jnp.where(inside, _safe_pow(cos_axis, _lift(lights.spot_exponent, b)), 0.0)
-    is_spot = positional[..., 0] & (cutoff < math.pi / 2)
-    return l, att * jnp.where(is_spot, spot, 1.0)
+    px, py, pz = _split(p)
+    out = [_one_light(lights, i, px, py, pz) for i in range(lights.count)]
+    if not out:
+        return jnp.zeros(p.shape[:-1] + (0, 3), p.dtype), jnp.zeros(p.shape[:-1] + (0,), p.dtype)
+    l = jnp.stack([jnp.stack(v, axis=-1) for v, _ in out], axis=-2)
+    return l, jnp.stack([st for _, st in out], axis=-1)
+
+
+def _prepare(normals, points):
+    n = trailing(normals, (3,), "normals")
+    p = trailing(points, (3,), "points")
+    n, p = jnp.broadcast_arrays(n, p.astype(jnp.result_type(n, p)))
+    nx, ny, nz, _ = _normalize3(*_split(n))
+    return (nx, ny, nz), _split(p), p
+
+
+def _highlight(n, l, v, ndotl, shininess, model):
+    """``[n.l > 0] s^shininess`` with Phong's ``s = r.v`` or Blinn's ``s = n.h``."""
+    (nx, ny, nz), (lx, ly, lz), (vx, vy, vz) = n, l, v
+    if model == "phong":
+        # r = 2 (n.l) n - l, the mirror direction
+        s = (2 * ndotl * nx - lx) * vx + (2 * ndotl * ny - ly) * vy + (2 * ndotl * nz - lz) * vz
+    else:
+        hx, hy, hz, _ = _normalize3(lx + vx, ly + vy, lz + vz)
+        s = nx * hx + ny * hy + nz * hz
+    return jnp.where(ndotl > 0, _safe_pow(s, shininess), 0.0)
+
+
+def _terms(normals, points, lights, *, eye=None, shininess=None, model="phong"):
+    """RGB diffuse and (with ``eye``) specular sums over the lights, ``(..., 3)`` each."""
+    n, (px, py, pz), p = _prepare(normals, points)
+    if lights.count == 0:
+        zero = jnp.zeros(p.shape, p.dtype)
+        return zero, zero
+    if eye is not None:
+        e = trailing(eye, (3,), "eye").astype(p.dtype)
+        vx, vy, vz, _ = _normalize3(e[0] - px, e[1] - py, e[2] - pz)
+        shininess = as_float(shininess).astype(p.dtype)
+    kd, ks = [], []
+    for i in range(lights.count):
+        l, strength = _one_light(lights, i, px, py, pz)
+        ndotl = n[0] * l[0] + n[1] * l[1] + n[2] * l[2]
+        kd.append(strength * jnp.maximum(ndotl, 0.0))
+        if eye is not None:
+            ks.append(strength * _highlight(n, l, (vx, vy, vz), ndotl, shininess, model))
+    colour = lights.colour.astype(p.dtype)
+    # Mixing the per-light factors into colour channels as a small matrix
+    # product keeps XLA from fusing the channel axis into the lighting loop
+    # (on a CPU that loop then recomputes every light per channel, unvectorised:
+    # ten times slower).
+    diffuse = jnp.einsum("...l,lc->...c", jnp.stack(kd, axis=-1), colour)
+    if eye is None:
+        return diffuse, jnp.zeros_like(diffuse)
+    return diffuse, jnp.einsum("...l,lc->...c", jnp.stack(ks, axis=-1), colour)
 
 
 def lambert(normals, points, lights: Lights):
@@ -261,13 +329,7 @@ def lambert(normals, points, lights: Lights):
       normals: ``(..., 3)`` surface normals (any length: normalised here).
       points: ``(..., 3)`` the surface points (for point and spot lights).
     """
-    n = _unit(trailing(normals, (3,), "normals"))
-    p = trailing(points, (3,), "points")
-    n, p = jnp.broadcast_arrays(n, p)
-    l, strength = light_vectors(lights, p)
-    ndotl = jnp.sum(n[..., None, :] * l, axis=-1)
-    k = strength * jnp.maximum(ndotl, 0.0)
-    return jnp.sum(k[..., None] * _lift(lights.colour, p.ndim - 1).astype(p.dtype), axis=-2)
+    return _terms(normals, points, lights)[0]
 
 
 def reflect(l, n):
@@ -276,6 +338,11 @@ def reflect(l, n):
 
 
 SPECULAR_MODELS = ("phong", "blinn")
+
+
+def _check_model(model):
+    if model not in SPECULAR_MODELS:
+        raise ValueError(f"model must be one of {SPECULAR_MODELS}; got {model!r}")
 
 
 def specular(normals, points, eye, lights: Lights, shininess, model: str = "phong"):
@@ -288,22 +355,8 @@ def specular(normals, points, eye, lights: Lights, shininess, model: str = "phon
       shininess: the exponent. model: ``"phong"`` (Phong 1975: ``s = r.v``,
         VTK's choice) or ``"blinn"`` (Blinn 1977: ``s = n.h``, OpenGL 1.x's).
     """
-    if model not in SPECULAR_MODELS:
-        raise ValueError(f"model must be one of {SPECULAR_MODELS}; got {model!r}")
-    n = _unit(trailing(normals, (3,), "normals"))
-    p = trailing(points, (3,), "points")
-    n, p = jnp.broadcast_arrays(n, p)
-    e = trailing(eye, (3,), "eye").astype(p.dtype)
-    v = _unit(jnp.broadcast_to(e, p.shape) - p)[..., None, :]    # (..., 1, 3)
-    l, strength = light_vectors(lights, p)
-    nn = n[..., None, :]
-    ndotl = jnp.sum(nn * l, axis=-1)
-    if model == "phong":
-        s = jnp.sum(reflect(l, jnp.broadcast_to(nn, l.shape)) * v, axis=-1)
-    else:
-        s = jnp.sum(nn * _unit(l + v), axis=-1)
-    k = strength * jnp.where(ndotl > 0, _safe_pow(s, as_float(shininess)), 0.0)
-    return jnp.sum(k[..., None] * _lift(lights.colour, p.ndim - 1).astype(p.dtype), axis=-2)
+    _check_model(model)
+    return _terms(normals, points, lights, eye=eye, shininess=shininess, model=model)[1]
 
 
 def illuminate(points, normals, eye, lights: Lights, mat: Material, model: str = "phong"):
@@ -311,11 +364,11 @@ def illuminate(points, normals, eye, lights: Lights, mat: Material, model: str =
     diffuse and specular, ``(..., 3)`` (not clamped).
 
     ``mat``'s colours broadcast against the points (a ``(V, 3)`` diffuse
-    colour gives each vertex its own)."""
-    p = trailing(points, (3,), "points")
-    diffuse = lambert(normals, p, lights)
+    colour gives each vertex its own). Each light's vector is found once and
+    shared by the diffuse and specular terms."""
+    _check_model(model)
+    diffuse, highlight = _terms(normals, points, lights, eye=eye, shininess=mat.shininess,
+                                model=model)
     like = lambda x: jnp.broadcast_to(jnp.asarray(x, diffuse.dtype), diffuse.shape)  # noqa: E731
-    colour = like(mat.emission + lights.ambient * mat.ambient) + like(mat.diffuse) * diffuse
-    if lights.count:
-        colour = colour + like(mat.specular) * specular(normals, p, eye, lights, mat.shininess, model)
-    return colour
+    return (like(mat.emission + lights.ambient * mat.ambient) + like(mat.diffuse) * diffuse
+            + like(mat.specular) * highlight)

@@ -84,7 +84,7 @@ def perspective_weights(frags, faces, depth):
     """Perspective-correct barycentric weights ``(H, W, 3)`` from the
     rasteriser's screen-space ones and the per-vertex depths ``(V,)``."""
     faces = _faces(faces)
-    w = jnp.asarray(depth)[faces[jnp.maximum(frags.face, 0)]]      # (H, W, 3)
+    w = jnp.asarray(depth)[faces][jnp.maximum(frags.face, 0)]      # (H, W, 3)
     b = frags.bary / w
     total = jnp.sum(b, axis=-1, keepdims=True)
     # Pixels that no face covers have all-zero weights; keep them zero.
@@ -96,17 +96,19 @@ def interpolate(frags, weights, faces, values):
     with ``weights`` ``(H, W, 3)``: ``(H, W, C)`` (0 where no face)."""
     faces = _faces(faces)
     values = jnp.asarray(values)
-    f = jnp.maximum(frags.face, 0)
     if values.ndim == 3:
         if values.shape[:2] != (faces.shape[0], 3):
             raise ValueError(f"per-corner values must have shape (F, 3, C) = ({faces.shape[0]}, "
                              f"3, C); got {values.shape}")
-        corner = values[f]                                         # (H, W, 3, C)
+        per_face = values
     elif values.ndim == 2:
-        corner = values[faces[f]]
+        per_face = values[faces]                                   # (F, 3, C), small
     else:
         raise ValueError(f"values must have shape (V, C) or (F, 3, C); got {values.shape}")
-    return jnp.sum(weights[..., None] * corner, axis=-2)
+    # One gather of whole (3, C) rows per pixel (not two of single values):
+    # several times faster on a CPU.
+    corner = per_face[jnp.maximum(frags.face, 0)]                  # (H, W, 3, C)
+    return jnp.einsum("hwk,hwkc->hwc", weights.astype(corner.dtype), corner)
 
 
 def _per_face(x, faces):
