@@ -10,7 +10,9 @@ trame widgets in JupyterLab and Binder.
 from toon3d.view import backend as backend
 from toon3d.view import controls as controls
 from toon3d.view import images as images
+from toon3d.view import lighting as lighting
 from toon3d.view import meshes as meshes
+from toon3d.view import opengl as opengl
 from toon3d.view import pixels as pixels
 from toon3d.view import plots as plots
 from toon3d.view import scene as scene
