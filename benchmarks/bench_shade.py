@@ -89,17 +89,19 @@ def toon3d_fps(s, mode, textured=False):
 
 
 def zbuffer_fps(s):
-    """Frames per second of the visibility pass alone (what every mode shares)."""
+    """Frames per second of projecting and rasterising alone (what every mode shares)."""
     import jax
 
     from toon3d import shade
 
     @jax.jit
     def frame(points):
-        return shade.rasterize(s["cam"], points, s["faces"], max_faces_per_tile=16)[0].face
+        # All of the fragments (face, weights, depth): asking for the face
+        # alone would let XLA drop the rest of the work.
+        return shade.rasterize(s["cam"], points, s["faces"], max_faces_per_tile=16)[0]
 
     points = jax.numpy.asarray(s["points"])
-    return 1.0 / best_of(lambda: frame(points).block_until_ready())
+    return 1.0 / best_of(lambda: jax.block_until_ready(frame(points)))
 
 
 def vtk_fps(s, textured=False):
@@ -150,7 +152,7 @@ def main():
     print(f"  VTK (OpenGL, Mesa), Phong:          {vtk:7.1f} frames/s")
     print(f"  VTK (OpenGL, Mesa), textured Phong: {vtk_tex:7.1f} frames/s")
     zbuffer_ms = 1e3 / zbuffer_fps(s)
-    print(f"  toon3d, the visibility pass every mode shares (project + chapter 2's z-buffer): "
+    print(f"  toon3d, what every mode shares (project + chapter 2's z-buffer, all fragments): "
           f"{zbuffer_ms:.0f} ms a frame")
     for mode, textured in (("flat", False), ("gouraud", False), ("phong", False), ("phong", True)):
         fps, compile_s, cap = toon3d_fps(s, mode, textured)
