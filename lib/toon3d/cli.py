@@ -58,6 +58,9 @@ def main(argv: list[str] | None = None) -> int:
         return args.run(args) or 0
     except KeyboardInterrupt:
         return 130
+    except BrokenPipeError:  # e.g. `toon3d exercises list | head`
+        sys.stderr.close()
+        return 0
     except Exception as e:  # one clear line, not a traceback, for known failures
         from toon3d.notebooks import NotebookError
 
