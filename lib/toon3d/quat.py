@@ -28,6 +28,10 @@ def _parts(q):
     return q[..., 0], q[..., 1:]
 
 
+def _unstack(x):
+    return tuple(x[..., i] for i in range(x.shape[-1]))
+
+
 def identity(dtype=None, batch=()):
     """``[1, 0, 0, 0]``, the identity for multiplication, shape ``(*batch, 4)``."""
     return jnp.broadcast_to(jnp.array([1.0, 0.0, 0.0, 0.0], dtype=dtype), tuple(batch) + (4,))
@@ -48,12 +52,8 @@ def to_xyzw(q):
 
 def squared_norm(q):
     """The book's norm ``N(q) = w^2 + x^2 + y^2 + z^2`` (p. 10); shape ``(...)``."""
-    q = _q(q)
-    return jnp.sum(q * q, axis=-1)
-
-
-def _unstack(x):
-    return tuple(x[..., i] for i in range(x.shape[-1]))
+    w, x, y, z = _unstack(_q(q))
+    return w * w + x * x + y * y + z * z  # elementwise: XLA fuses it, a reduction it does not
 
 
 def _cross(a, b):
