@@ -9,7 +9,8 @@
 2. Triangle fill, 1k triangles in 512 x 512: ``raster.triangles_pixels`` vs a
    ``skimage.draw.polygon`` loop (same output), for small (16 px) and medium
    (48 px) triangles. Goal: >= 20x. The JAX z-buffer (``raster.rasterize``,
-   depth-resolved coverage) is timed beside them for information.
+   depth-resolved coverage and barycentrics) is timed beside them; goal >= 1x
+   the polygon loop.
 3. Soft rasteriser, forward + backward of an image loss at 256 x 256 with a
    968-face mesh: the binned top-K version (``soft_candidates`` +
    ``soft_rasterize``) vs the dense all-pairs JAX version
@@ -93,14 +94,13 @@ def triangles():
         t_ours = best_of(lambda: raster.triangles_pixels(tris))
         v = jnp.asarray(tris.reshape(-1, 2), jnp.float32)
         f = jnp.arange(3000).reshape(1000, 3)
-        cap = raster.faces_per_tile(v, f, 512, 512)
-        t_z = best_of(lambda: raster.rasterize(v, f, 512, 512, max_faces_per_tile=cap).face, 3)
+        t_z = best_of(lambda: raster.rasterize(v, f, 512, 512).face, 3)
         n = len(raster.triangles_pixels(tris)[0])
         ratios[size] = t_peer / t_ours
         print(f"triangles_pixels, 1k triangles of {size} px ({n / 1e3:.0f}k pixels): "
               f"{1e3 * t_ours:.2f} ms; skimage.draw.polygon loop {1e3 * t_peer:.1f} ms; "
-              f"ratio {t_peer / t_ours:.1f}x (goal 20x); JAX z-buffer {1e3 * t_z:.0f} ms "
-              f"({t_peer / t_z:.2f}x)")
+              f"ratio {t_peer / t_ours:.1f}x (goal 20x); JAX z-buffer {1e3 * t_z:.1f} ms "
+              f"({t_peer / t_z:.2f}x, goal 1x)")
     return ratios
 
 

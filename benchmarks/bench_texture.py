@@ -110,24 +110,15 @@ def character_fps(size=512, frames=5):
     jit-compiled) against VTK through pyvista (OpenGL, off-screen)."""
     import jax
 
-    from toon3d import mesh, raster, texture
+    from toon3d import mesh, texture
 
     hero = mesh.humanoid()
     m = hero.mesh.with_uvs(texture.character_uvs(hero))
     tex = texture.to_float(texture.paint_character(hero, 512))
     eye, target = (1.6, 1.5, 3.6), (0.0, 0.9, 0.0)
-    cap = None
-    for cap in (16, 32, 64, 128, 256, 512):  # the smallest tile capacity this view needs
-        try:
-            texture.render_mesh(m, tex, eye=eye, target=target, size=size, max_faces_per_tile=cap)
-            break
-        except raster.BufferOverflow:
-            continue
-
     @jax.jit
     def frame(points):
-        return texture.render_mesh(m.with_points(points), tex, eye=eye, target=target, size=size,
-                                   max_faces_per_tile=cap)
+        return texture.render_mesh(m.with_points(points), tex, eye=eye, target=target, size=size)
 
     points = jax.numpy.asarray(m.points)
     t_ours = best_of(lambda: frame(points).block_until_ready(), repeats=frames)
@@ -153,7 +144,8 @@ def character_fps(size=512, frames=5):
     t_vtk = best_of(vtk_frame, repeats=frames)
     p.close()
     print(f"textured character at {size}x{size}: toon3d.raster {1 / t_ours:.1f} frames/s, "
-          f"VTK {1 / t_vtk:.1f} frames/s (ratio {t_vtk / t_ours:.2f}x; tile capacity {cap})")
+          f"VTK {1 / t_vtk:.1f} frames/s (ratio {t_vtk / t_ours:.2f}x; goal 20 frames/s)")
+    return 1 / t_ours, 1 / t_vtk
 
 
 if __name__ == "__main__":

@@ -120,24 +120,38 @@ def test_float32_gives_the_same_pixels():
     np.testing.assert_array_equal(a, b)
 
 
-def test_under_jit_with_a_given_capacity():
+def test_under_jit_with_or_without_a_capacity():
     v = jnp.array([[2.0, 2.0], [30.0, 5.0], [9.0, 30.0]])
     f = jnp.array([[0, 1, 2]])
+    want = raster.coverage(v, f, H, W)
+    np.testing.assert_array_equal(jax.jit(lambda v: raster.coverage(v, f, H, W))(v), want)
+    # The tile-binned rasteriser's capacity is still accepted (and not needed).
     run = jax.jit(lambda v: raster.coverage(v, f, H, W, max_faces_per_tile=8))
-    np.testing.assert_array_equal(run(v), raster.coverage(v, f, H, W))
-    with pytest.raises(ValueError, match="max_faces_per_tile must be given"):
-        jax.jit(lambda v: raster.coverage(v, f, H, W))(v)
+    np.testing.assert_array_equal(run(v), want)
 
 
-def test_tile_overflow_is_loud():
+def test_a_crowded_scene_is_complete_and_nearest_first():
+    """Sixty overlapping faces (thousands of blocks: many steps of the
+    visibility loop, ties between steps) against a brute-force z-buffer over
+    the scanline pixels. Depths are constant per face and distinct, so the
+    nearest face is unambiguous."""
     rng = np.random.default_rng(1)
-    v = rng.uniform(0, 40, (30, 2))
-    f = rng.integers(0, 30, (20, 3))
-    with pytest.raises(raster.BufferOverflow, match=r"needed but the capacity is 2; pass max_faces_per_tile="):
-        raster.rasterize(v, f, H, W, max_faces_per_tile=2)
-    run = jax.jit(lambda v: raster.coverage(v, f, H, W, max_faces_per_tile=2))
-    with pytest.raises(Exception, match="capacity is 2"):
-        jax.block_until_ready(run(jnp.asarray(v)))
+    n = 60
+    tri = rng.uniform(-10, 55, (n, 3, 2))
+    depth = rng.permutation(n).astype(float)
+    v = np.concatenate([tri.reshape(-1, 2), np.repeat(depth, 3)[:, None]], 1)
+    f = np.arange(3 * n).reshape(n, 3)
+    face = np.asarray(raster.coverage(v, f, H, W))
+    best = np.full((H, W), np.inf)
+    want = np.full((H, W), -1)
+    for i in range(n):
+        for x, y in scanline_set(tri[i]):
+            if depth[i] < best[y, x]:
+                best[y, x], want[y, x] = depth[i], i
+    np.testing.assert_array_equal(face, want)
+    # The tile capacity the earlier rasteriser needed here is far beyond what
+    # was once an overflow; nothing here has a fixed size.
+    assert raster.faces_per_tile(v, f, H, W) > 8
 
 
 def test_shape_errors():

@@ -324,10 +324,12 @@ view.pixels.image_row(out.values(), list(out), size=3.5);
 #
 # ## 8. The fast way: a vectorised z-buffer
 #
-# Instead of walking rows, test every pixel centre against the three *edge functions* of each
-# triangle (barycentric coordinates before normalising), keep the nearest covering face per
-# pixel, and only test the faces whose bounding box meets the pixel's 16 × 16 tile. All in JAX,
-# compiled once. Same top-left rule: the result is the scanline fill, pixel for pixel.
+# Instead of walking rows, cut each triangle's bounding box into 8 × 8 blocks of pixels and
+# test every pixel centre in them against the triangle's three *edge functions* (barycentric
+# coordinates before normalising). Covered pixels write their depth into a depth buffer by
+# scatter-min, so each pixel keeps the nearest face; then every pixel recomputes its winner's
+# barycentric weights. All in JAX, compiled once. Same top-left rule: the result is the scanline
+# fill, pixel for pixel.
 
 # %%
 frags = raster.rasterize(grid.astype(float), mesh, 33, 39)
@@ -349,12 +351,13 @@ shaded = raster.shade_gouraud(fr, f2, np.array([[1, 0.3, 0.2], [0.2, 1, 0.3], [0
 view.pixels.image_row([np.asarray(shaded), np.asarray(fr.depth) / 3], ["nearest face", "depth (white far)"]);
 
 # %% [markdown]
-# A buffer of fixed size (a tile's face list, a pixel's top-K below) that overflows is an
-# error, never a silently incomplete image:
+# The z-buffer has no buffer of fixed size: its loop runs through as many blocks as the scene
+# has. Where a fixed size is needed (below, the soft rasteriser keeps each pixel's K nearest
+# faces), a buffer that overflows is an error, never a silently incomplete image:
 
 # %%
 try:
-    raster.rasterize(v, f2, 48, 64, max_faces_per_tile=1)
+    soft.soft_candidates(v, f2, 48, 64, sigma=1.0, k=1)
 except raster.BufferOverflow as e:
     print("BufferOverflow:", e)
 

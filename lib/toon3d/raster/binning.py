@@ -1,10 +1,12 @@
 """Tile binning: which faces can touch which square tile of the image.
 
-The vectorised rasterisers test each pixel only against the faces whose
-bounding box meets its tile, instead of against every face. A tile's face
-list has a fixed capacity (shapes are static under ``jax.jit``); a tile that
-meets more faces than that is an *overflow*, and an overflow is an error,
-never a silently incomplete image (:func:`report_overflow`).
+The soft rasteriser's hard stage (:func:`toon3d.raster.soft.soft_candidates`)
+tests each pixel only against the faces whose bounding box (widened by the
+blur's reach) meets its tile, instead of against every face; the z-buffer
+(:mod:`toon3d.raster.zbuffer`) works face by face and needs no bins. A
+tile's face list has a fixed capacity (shapes are static under ``jax.jit``);
+a tile that meets more faces than that is an *overflow*, and an overflow is
+an error, never a silently incomplete image (:func:`report_overflow`).
 """
 
 from __future__ import annotations

@@ -1,9 +1,18 @@
 """The fast way: a vectorised z-buffer rasteriser in JAX.
 
-Instead of walking rows, test every pixel centre against the triangle's
-three *edge functions* (barycentric coordinates before normalising) and keep,
-per pixel, the nearest covering face. Only faces whose bounding box meets a
-pixel's 16 x 16 tile are tested (:mod:`toon3d.raster.binning`).
+Instead of walking rows, test pixel centres against the triangle's three
+*edge functions* (barycentric coordinates before normalising) and keep, per
+pixel, the nearest covering face. Two passes:
+
+1. **Visibility** (integer work, not differentiated): every face's bounding
+   box is cut into 8 x 8 pixel blocks; blocks go through a loop a chunk at a
+   time, each block's 64 pixels are tested against its face's edge functions
+   and the covered ones are written into a depth buffer and a face buffer by
+   scatter-min. The loop runs as many chunks as the scene has blocks, so
+   there is no fixed-size buffer to overflow (the cost grows with the
+   faces' bounding-box area, as on a GPU).
+2. **Resolve** (differentiable in the depths): each pixel recomputes its
+   winning face's barycentric weights and depth.
 
 Same conventions and the same top-left rule as the scanline fill
 (:mod:`toon3d.raster.scanline`): a centre exactly on an edge belongs to the
@@ -24,7 +33,8 @@ sharing it compute exactly opposite values: shared edges stay watertight
 even where rounding decides.
 
 Depth: smaller is nearer; equal depths go to the lower face index (faces are
-drawn in order and the test is "strictly nearer").
+drawn in order and the test is "strictly nearer"). Depths are compared as
+computed, not quantised.
 """
 
 from __future__ import annotations
@@ -121,60 +131,137 @@ def edge_values(lo, d, s, px, py):
     return s[None] * (d[None, ..., 0] * ry - d[None, ..., 1] * rx)
 
 
-def _tile_pixels(tile):
-    i = jnp.arange(tile * tile, dtype=jnp.int32)
-    return i % tile, i // tile
+#: Side of the pixel blocks a face's bounding box is cut into.
+BLOCK = 8
 
 
-@partial(jax.jit, static_argnames=("height", "width", "tile", "capacity", "cull_backfaces"))
-def _rasterize(xy, z, faces, *, height, width, tile, capacity, cull_backfaces):
-    xy = snap(xy)
+def _chunk(height: int, width: int) -> int:
+    """Blocks per step of the visibility loop: as many as one face covering
+    the whole image has (a power of two, 16 to 512)."""
+    n = (-(-height // BLOCK)) * (-(-width // BLOCK))
+    return int(min(512, max(16, 1 << (n - 1).bit_length())))
+
+
+def _setup(xy, z, faces, cull_backfaces):
+    """Per face: valid (drawn at all), and the oriented triangle's edge arrays
+    (:func:`edge_setup`), area and vertex depths."""
     tri = xy[faces]                                              # (F, 3, 2)
     cross = screen_cross(tri)
     valid = cross != 0
     if cull_backfaces:
         valid &= cross < 0
-    boxes = binning.pixel_boxes(xy, faces)
-    tile_faces, count = binning.bin_faces(boxes, valid, height=height, width=width,
-                                          tile=tile, capacity=capacity)
     otri, swapped = oriented(tri)
     lo, d, s, top_left = edge_setup(otri)
     area = screen_cross(otri)                                    # > 0 where valid
     zf = z[faces]
     zf = jnp.where(swapped[:, None], zf[:, jnp.array([0, 2, 1])], zf)
-    rows, cols = binning.tile_grid(height, width, tile)
-    lx, ly = _tile_pixels(tile)
-    tx = (jnp.arange(rows * cols, dtype=jnp.int32) % cols) * tile
-    ty = (jnp.arange(rows * cols, dtype=jnp.int32) // cols) * tile
+    return valid, lo, d, s, top_left, area, zf
 
-    def one_tile(args):
-        fidx, x0, y0 = args
-        f = jnp.maximum(fidx, 0)
-        px = (x0 + lx).astype(xy.dtype)
-        py = (y0 + ly).astype(xy.dtype)
-        e = edge_values(lo[f], d[f], s[f], px, py)               # (P, K, 3)
-        inside = jnp.all((e > 0) | ((e == 0) & top_left[f][None]), axis=-1) & (fidx >= 0)[None]
-        # Guard the division where the face is unused (area 0).
-        safe_area = jnp.where(fidx >= 0, area[f], 1.0)
-        bary = e / safe_area[None, :, None]
-        depth = jnp.where(inside, jnp.sum(bary * zf[f][None], axis=-1), jnp.inf)
-        best = jnp.argmin(depth, axis=1)                         # ties: lowest slot
-        hit = jnp.any(inside, axis=1)
-        pick = lambda a: jnp.take_along_axis(a, best[:, None], axis=1)[:, 0]  # noqa: E731
-        face = jnp.where(hit, f[best], -1)
-        b = jnp.take_along_axis(bary, best[:, None, None], axis=1)[:, 0]
-        # Back to the face's own vertex order.
-        b = jnp.where(swapped[f[best]][:, None], b[:, jnp.array([0, 2, 1])], b)
-        return face, jnp.where(hit[:, None], b, 0.0), pick(depth)
 
-    face, bary, depth = jax.lax.map(one_tile, (tile_faces, tx, ty), batch_size=16)
+def _visible(xy, z, faces, *, height, width, cull_backfaces):
+    """The visibility pass: ``(H * W,)`` int32, each pixel's nearest covering
+    face, ``F`` where there is none."""
+    xy, z = jax.lax.stop_gradient(xy), jax.lax.stop_gradient(z)
+    n = faces.shape[0]
+    valid, lo, d, s, top_left, area, zf = _setup(xy, z, faces, cull_backfaces)
+    box = binning.pixel_boxes(xy, faces)                         # the top-left rule's candidates
+    x_lo, x_hi = jnp.maximum(box[:, 0], 0), jnp.minimum(box[:, 1], width - 1)
+    y_lo, y_hi = jnp.maximum(box[:, 2], 0), jnp.minimum(box[:, 3], height - 1)
+    some = valid & (x_hi >= x_lo) & (y_hi >= y_lo)
+    nbx = jnp.where(some, (x_hi - x_lo) // BLOCK + 1, 0)
+    blocks = nbx * jnp.where(some, (y_hi - y_lo) // BLOCK + 1, 0)
+    end = jnp.cumsum(blocks, dtype=jnp.int32)                    # face f owns blocks [end - n_f, end)
+    total = end[-1]
+    # One row per face, gathered once per block: what its 64 pixels need.
+    ftab = jnp.concatenate([lo.reshape(n, 6), d.reshape(n, 6), s, top_left.astype(xy.dtype),
+                            area[:, None], zf], axis=1)
+    itab = jnp.stack([x_lo, y_lo, x_hi, y_hi, jnp.maximum(nbx, 1), end - blocks], axis=1)
+    k = jnp.arange(BLOCK * BLOCK, dtype=jnp.int32)
+    kx, ky = k % BLOCK, k // BLOCK
+    npix = height * width
+    chunk = _chunk(height, width)
 
-    def image(a):
-        a = a.reshape((rows, cols, tile, tile) + a.shape[2:])
-        a = jnp.moveaxis(a, 2, 1).reshape((rows * tile, cols * tile) + a.shape[4:])
-        return a[:height, :width]
+    def candidates(i):
+        """The pixels of blocks ``i * chunk ...`` that their faces cover, as
+        ``(pixel, depth, face)``, each ``(chunk, 64)``; uncovered slots get
+        pixel ``npix``."""
+        j = i * chunk + jnp.arange(chunk, dtype=jnp.int32)      # block numbers
+        f = jnp.minimum(jnp.searchsorted(end, j, side="right", method="scan_unrolled"), n - 1)
+        it, ft = itab[f], ftab[f]
+        r = j - it[:, 5]
+        by = r // it[:, 4]
+        px = (it[:, 0] + BLOCK * (r - by * it[:, 4]))[:, None] + kx[None]
+        py = (it[:, 1] + BLOCK * by)[:, None] + ky[None]        # (chunk, 64)
+        inside = (j < total)[:, None] & (px <= it[:, 2:3]) & (py <= it[:, 3:4])
+        fx, fy = px.astype(xy.dtype), py.astype(xy.dtype)
+        depth = jnp.zeros(inside.shape, xy.dtype)
+        for q in range(3):   # edge q as in edge_values, written out: no (..., 3) reductions
+            col = lambda m: ft[:, m:m + 1]  # noqa: E731
+            e = col(12 + q) * (col(6 + 2 * q) * (fy - col(2 * q + 1))
+                               - col(7 + 2 * q) * (fx - col(2 * q)))
+            inside &= (e > 0) | ((e == 0) & (col(15 + q) > 0.5))
+            depth = depth + (e / col(18)) * col(19 + q)
+        # Kept (chunk, 64): flattening here would cost XLA its vectorised loops.
+        return (jnp.where(inside, py * width + px, npix), jnp.where(inside, depth, jnp.inf),
+                jnp.broadcast_to(f[:, None], inside.shape))
 
-    return Fragments(image(face), image(bary), image(depth)), jnp.max(count)
+    def step(state):
+        # Chunk i's candidates are computed here but written in the next step:
+        # passing them through the loop state stores them once, so that the
+        # scatter and the comparisons below read the very same depths (XLA
+        # would otherwise recompute them inside each consumer).
+        i, zbuf, fbuf, (pix, depth, face) = state
+        # Nearest first, then the lowest face: a pixel whose depth this chunk
+        # lowers forgets its old face; ties keep the lower index.
+        old = zbuf.at[pix].get(mode="fill", fill_value=jnp.inf)
+        zbuf = zbuf.at[pix].min(depth, mode="drop")
+        new = zbuf.at[pix].get(mode="fill", fill_value=jnp.inf)
+        fbuf = fbuf.at[jnp.where(new < old, pix, npix)].set(n, mode="drop")
+        fbuf = fbuf.at[jnp.where(depth == new, pix, npix)].min(face, mode="drop")
+        return i + 1, zbuf, fbuf, candidates(i + 1)
+
+    state = (jnp.int32(0), jnp.full(npix, jnp.inf, xy.dtype), jnp.full(npix, n, jnp.int32),
+             candidates(jnp.int32(0)))
+    return jax.lax.while_loop(lambda st: st[0] * chunk < total, step, state)[2]
+
+
+def _bary_planes(tri):
+    """Per face ``(F, 3, 2)``, its vertex 0 and the gradients of barycentric
+    weights 1 and 2 on the screen: ``b_k(p) = gx_k (px - x0) + gy_k (py -
+    y0)`` and ``b_0 = 1 - b_1 - b_2``. Six ``(F,)`` arrays."""
+    (x0, y0), (x1, y1), (x2, y2) = (tri[:, i].T for i in range(3))
+    area = (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0)
+    # Degenerate faces never win a pixel; keep their (unused) planes finite.
+    inv = 1.0 / jnp.where(area != 0, area, 1.0)
+    return x0, y0, (y2 - y0) * inv, -(x2 - x0) * inv, -(y1 - y0) * inv, (x1 - x0) * inv
+
+
+@partial(jax.jit, static_argnames=("height", "width", "cull_backfaces"))
+def _rasterize(xy, z, faces, *, height, width, cull_backfaces):
+    xy = snap(xy)
+    n = faces.shape[0]
+    if n == 0:
+        return Fragments(jnp.full((height, width), -1, jnp.int32),
+                         jnp.zeros((height, width, 3), xy.dtype),
+                         jnp.full((height, width), jnp.inf, xy.dtype))
+    face = _visible(xy, z, faces, height=height, width=width,
+                    cull_backfaces=cull_backfaces).reshape(height, width)
+    hit = face < n
+    f = jnp.where(hit, face, 0)
+    # The resolve: the winning face's barycentric weights at each pixel centre,
+    # from per-face planes gathered column by column (one pass over the image).
+    x0, y0, g1x, g1y, g2x, g2y = (c[f] for c in _bary_planes(xy[faces]))
+    px = jnp.arange(width, dtype=xy.dtype)[None, :] - x0
+    py = jnp.arange(height, dtype=xy.dtype)[:, None] - y0
+    b1 = jnp.where(hit, g1x * px + g1y * py, 0.0)
+    b2 = jnp.where(hit, g2x * px + g2y * py, 0.0)
+    b0 = jnp.where(hit, 1.0 - b1 - b2, 0.0)
+    zf = z[faces]
+    depth = jnp.where(hit, b0 * zf[f, 0] + b1 * zf[f, 1] + b2 * zf[f, 2], jnp.inf)
+    # Stacked along a new first axis, then moved: XLA writes each weight as a
+    # plain loop (stacking along the last axis interleaves them, unvectorised).
+    bary = jnp.moveaxis(jnp.stack([b0, b1, b2]), 0, -1)
+    return Fragments(jnp.where(hit, face, -1), bary, depth)
 
 
 @partial(jax.jit, static_argnames=("height", "width", "tile", "cull_backfaces"))
@@ -190,9 +277,10 @@ def _max_tile_count(xy, faces, *, height, width, tile, cull_backfaces):
 
 def faces_per_tile(vertices, faces, height: int, width: int, *, tile: int = 16,
                    cull_backfaces: bool = False) -> int:
-    """The most faces any tile meets, rounded up to a multiple of 8: the
-    ``max_faces_per_tile`` that :func:`rasterize` needs for this scene (pass
-    it to run under ``jax.jit``). Not jittable (returns a Python int)."""
+    """The most faces any ``tile`` x ``tile`` tile meets, rounded up to a
+    multiple of 8: a measure of how crowded the scene is (the tile-binned
+    soft rasteriser's capacity). :func:`rasterize` no longer needs it. Not
+    jittable (returns a Python int)."""
     xy, _ = _vertices(vertices)
     return binning.capacity_for(_max_tile_count(xy, _faces(faces, xy.shape[0]), height=int(height),
                                                 width=int(width), tile=int(tile),
@@ -203,38 +291,27 @@ def rasterize(vertices, faces, height: int, width: int, *, cull_backfaces: bool 
               tile: int = 16, max_faces_per_tile: int | None = None) -> Fragments:
     """Rasterise triangles into a z-buffer: per pixel, the nearest covering face.
 
+    Jittable as it is (the image size is static); differentiable in the
+    depths (the returned ``depth``), not in which face covers a pixel.
+
     Args:
       vertices: ``(V, 2)`` screen x, y (pixels, y down) or ``(V, 3)`` with a
         depth (smaller is nearer). x and y snap to 1/16 pixel (:func:`snap`).
       faces: ``(F, 3)`` vertex indices.
       height, width: the image size.
       cull_backfaces: drop faces that run clockwise on screen.
-      tile: the binning tile size.
-      max_faces_per_tile: the capacity of a tile's face list. None measures
-        it from the data first (not possible under an outer ``jax.jit``: pass
-        it there).
+      tile, max_faces_per_tile: accepted for callers of the earlier
+        tile-binned rasteriser and ignored: this one has no per-tile face
+        list (nor any other fixed-size buffer), so it cannot overflow.
 
     Returns:
       :class:`Fragments` of shape ``(height, width)``.
-
-    Raises:
-      BufferOverflow: a tile meets more than ``max_faces_per_tile`` faces
-        (under jit: when the compiled code runs).
     """
+    del tile, max_faces_per_tile
     xy, z = _vertices(vertices)
     faces = _faces(faces, xy.shape[0])
-    opts = dict(height=int(height), width=int(width), tile=int(tile),
-                cull_backfaces=bool(cull_backfaces))
-    if max_faces_per_tile is None:
-        if isinstance(xy, jax.core.Tracer):
-            raise ValueError("max_faces_per_tile must be given when rasterize is traced "
-                             "(inside jit, grad or vmap)")
-        max_faces_per_tile = faces_per_tile(xy, faces, height, width, tile=tile,
-                                            cull_backfaces=cull_backfaces)
-    frags, needed = _rasterize(xy, z, faces, capacity=int(max_faces_per_tile), **opts)
-    binning.report_overflow(needed, int(max_faces_per_tile), what="rasterize: a tile's face list",
-                            option="max_faces_per_tile")
-    return frags
+    return _rasterize(xy, z.astype(xy.dtype), faces, height=int(height), width=int(width),
+                      cull_backfaces=bool(cull_backfaces))
 
 
 def coverage(vertices, faces, height: int, width: int, **kw) -> jax.Array:
@@ -244,19 +321,26 @@ def coverage(vertices, faces, height: int, width: int, **kw) -> jax.Array:
 
 
 def shade_flat(fragments: Fragments, face_colours, background=(0.0, 0.0, 0.0)) -> jax.Array:
-    """An ``(H, W, 3)`` image: each pixel the colour (``(F, 3)``) of its face."""
+    """An ``(H, W, C)`` image: each pixel the colour (``(F, C)``) of its face."""
     col = jnp.asarray(face_colours)
     bg = jnp.broadcast_to(jnp.asarray(background, col.dtype), col.shape[1:])
     hit = fragments.face >= 0
-    return jnp.where(hit[..., None], col[jnp.maximum(fragments.face, 0)], bg)
+    face = jnp.maximum(fragments.face, 0)
+    # One channel at a time: XLA vectorises (H, W) gathers, not (H, W, 3) ones.
+    return jnp.stack([jnp.where(hit, col[:, c][face], bg[c]) for c in range(col.shape[1])], -1)
 
 
 def shade_gouraud(fragments: Fragments, faces, vertex_colours,
                   background=(0.0, 0.0, 0.0)) -> jax.Array:
-    """An ``(H, W, 3)`` image: vertex colours ``(V, 3)`` interpolated by the
+    """An ``(H, W, C)`` image: vertex colours ``(V, C)`` interpolated by the
     barycentric weights (Gouraud shading, the scanline version's result)."""
     col = jnp.asarray(vertex_colours)
-    f = jnp.asarray(faces)[jnp.maximum(fragments.face, 0)]     # (H, W, 3)
-    c = jnp.sum(fragments.bary[..., None] * col[f], axis=-2)
+    corner = col[jnp.asarray(faces)]                            # (F, 3, C)
     bg = jnp.broadcast_to(jnp.asarray(background, col.dtype), col.shape[1:])
-    return jnp.where((fragments.face >= 0)[..., None], c, bg)
+    hit = fragments.face >= 0
+    face = jnp.maximum(fragments.face, 0)
+    b = [fragments.bary[..., q] for q in range(3)]
+    # The three corners summed by hand, one channel at a time (see shade_flat).
+    return jnp.stack([jnp.where(hit, b[0] * corner[:, 0, c][face] + b[1] * corner[:, 1, c][face]
+                                + b[2] * corner[:, 2, c][face], bg[c])
+                      for c in range(col.shape[1])], -1)

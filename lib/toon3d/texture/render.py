@@ -15,7 +15,8 @@ from __future__ import annotations
 
 import jax.numpy as jnp
 
-from toon3d.texture.sample import level_of_detail, sample_bilinear, sample_mipmap, sample_nearest
+from toon3d.texture.sample import (level_of_detail, mipmap, sample_bilinear, sample_mipmap,
+                                   sample_nearest)
 
 FILTERS = ("nearest", "bilinear", "trilinear")
 
@@ -30,25 +31,36 @@ def pixel_uvs(fragments, triangles, triangle_uvs, inverse_depth):
       inverse_depth: ``(V,)`` each vertex's ``1 / depth`` (the third output
         of :func:`toon3d.transform.project` with ``perspective_matrix``).
     """
+    u, v = _pixel_uv(fragments, triangles, triangle_uvs, inverse_depth)
+    return jnp.stack([u, v], axis=-1)
+
+
+def _pixel_uv(fragments, triangles, triangle_uvs, inverse_depth):
+    """:func:`pixel_uvs` as two ``(H, W)`` images, u and v. Per-face values
+    are gathered one column at a time and the three corners summed by hand:
+    XLA vectorises that, not a reduction over an axis of 3."""
     face = jnp.maximum(fragments.face, 0)
-    tri = jnp.asarray(triangles)[face]  # (H, W, 3)
-    w = fragments.bary * jnp.asarray(inverse_depth)[tri]
-    w = w / jnp.where(jnp.sum(w, -1, keepdims=True) > 0, jnp.sum(w, -1, keepdims=True), 1.0)
-    uv = jnp.sum(w[..., None] * jnp.asarray(triangle_uvs)[face], axis=-2)
-    return jnp.where((fragments.face >= 0)[..., None], uv, 0.0)
+    covered = fragments.face >= 0
+    inv = jnp.asarray(inverse_depth)[jnp.asarray(triangles)]      # (T, 3)
+    tuv = jnp.asarray(triangle_uvs)
+    w = [fragments.bary[..., q] * inv[:, q][face] for q in range(3)]
+    total = w[0] + w[1] + w[2]
+    scale = 1.0 / jnp.where(total > 0, total, 1.0)
+    u = (w[0] * tuv[:, 0, 0][face] + w[1] * tuv[:, 1, 0][face] + w[2] * tuv[:, 2, 0][face]) * scale
+    v = (w[0] * tuv[:, 0, 1][face] + w[1] * tuv[:, 1, 1][face] + w[2] * tuv[:, 2, 1][face]) * scale
+    return jnp.where(covered, u, 0.0), jnp.where(covered, v, 0.0)
 
 
-def _screen_derivatives(uv, covered):
-    """uv change per pixel along x and y, from the neighbour on the same
-    surface (forward difference, or backward at a silhouette)."""
+def _screen_derivatives(u, v, covered):
+    """uv change per pixel along x and y, ``(H, W, 2)`` each, from the
+    neighbour on the same surface (forward difference, or backward at a
+    silhouette)."""
     def along(axis):
-        fwd = jnp.roll(uv, -1, axis) - uv
-        bwd = uv - jnp.roll(uv, 1, axis)
         ok_f = covered & jnp.roll(covered, -1, axis)
-        d = jnp.where(ok_f[..., None], fwd, bwd)
+        d = [jnp.where(ok_f, jnp.roll(c, -1, axis) - c, c - jnp.roll(c, 1, axis)) for c in (u, v)]
         # Atlas tiles meet inside the character: a jump of more than a tile is not a footprint.
-        small = jnp.all(jnp.abs(d) < 0.1, axis=-1, keepdims=True)
-        return jnp.where(small, d, 0.0)
+        small = (jnp.abs(d[0]) < 0.1) & (jnp.abs(d[1]) < 0.1)
+        return jnp.stack([jnp.where(small, d[0], 0.0), jnp.where(small, d[1], 0.0)], axis=-1)
     return along(1), along(0)
 
 
@@ -66,14 +78,17 @@ def shade_textured(fragments, triangles, triangle_uvs, inverse_depth, texture, *
     """
     if filter not in FILTERS:
         raise ValueError(f"filter must be one of {FILTERS}; got {filter!r}")
-    uv = pixel_uvs(fragments, triangles, triangle_uvs, inverse_depth)
+    u, v = _pixel_uv(fragments, triangles, triangle_uvs, inverse_depth)
+    uv = jnp.stack([u, v], axis=-1)
     covered = fragments.face >= 0
     if filter == "nearest":
         colour = sample_nearest(texture, uv)
     elif filter == "bilinear":
         colour = sample_bilinear(texture, uv)
     else:
-        dx, dy = _screen_derivatives(uv, covered)
+        if pyramid is None:
+            pyramid = mipmap(texture)
+        dx, dy = _screen_derivatives(u, v, covered)
         h, w = texture.shape[:2]
         colour = sample_mipmap(pyramid, uv, level_of_detail(dx, dy, h, w))
     if intensity is not None:
@@ -97,7 +112,8 @@ def render_mesh(mesh, texture, *, eye, target, size: int = 256, distance=None,
         distance in pixels (default ``1.6 * size``, a 35-degree view).
       light: ``(3,)`` direction towards a directional light; ``ambient`` the
         unlit level.
-      max_faces_per_tile: the rasteriser's tile capacity (needed under jit).
+      max_faces_per_tile: accepted for earlier callers and ignored (the
+        rasteriser no longer has a tile capacity).
     Returns:
       ``(size, size, C)`` float image. Not jittable as a whole (the mesh's
       triangulation is host data); jit a closure over it for speed.
@@ -110,16 +126,12 @@ def render_mesh(mesh, texture, *, eye, target, size: int = 256, distance=None,
         jnp.asarray(eye, float), jnp.asarray(target, float))
     s = transform.project(P, jnp.asarray(mesh.points))
     # The z-buffer keeps the smallest depth: -1/depth is smallest for the nearest point.
-    frags = raster.rasterize(jnp.concatenate([s[:, :2], -s[:, 2:]], axis=1), tri, size, size,
-                             max_faces_per_tile=max_faces_per_tile)
+    del max_faces_per_tile
+    frags = raster.rasterize(jnp.concatenate([s[:, :2], -s[:, 2:]], axis=1), tri, size, size)
     lit = jnp.clip(vec.vertex_normals(mesh.points, tri) @ vec.normalize(jnp.asarray(light, float)),
                    0.0, 1.0)
     lit = ambient + (1.0 - ambient) * lit
-    intensity = raster.shade_gouraud(frags, tri, jnp.stack([lit, lit, lit], axis=-1))[..., 0]
-    pyramid = None
-    if filter == "trilinear":
-        from toon3d.texture.sample import mipmap
-
-        pyramid = mipmap(texture)
+    intensity = raster.shade_gouraud(frags, tri, lit[:, None], background=(0.0,))[..., 0]
+    pyramid = mipmap(texture) if filter == "trilinear" else None
     return shade_textured(frags, tri, tuv, s[:, 2], texture, filter=filter, pyramid=pyramid,
                           intensity=intensity, background=background)

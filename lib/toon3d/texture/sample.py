@@ -18,7 +18,6 @@ with respect to uv is zero).
 
 from __future__ import annotations
 
-import jax
 import jax.numpy as jnp
 import numpy as np
 
@@ -74,15 +73,54 @@ def sample_bilinear(image, uv, wrap: str = "repeat"):
     ``c = (1-fy)((1-fx) c00 + fx c01) + fy((1-fx) c10 + fx c11)``.
     """
     image = _image(image)
-    h, w = image.shape[:2]
-    x, y = texel_coordinates(uv, h, w)
-    x0, y0 = jnp.floor(x), jnp.floor(y)
-    fx, fy = (x - x0)[..., None], (y - y0)[..., None]
-    j0, i0 = x0.astype(jnp.int32), y0.astype(jnp.int32)
-    j = (_wrap(j0, w, wrap), _wrap(j0 + 1, w, wrap))
-    i = (_wrap(i0, h, wrap), _wrap(i0 + 1, h, wrap))
-    top = (1 - fx) * image[i[0], j[0]] + fx * image[i[0], j[1]]
-    bottom = (1 - fx) * image[i[1], j[0]] + fx * image[i[1], j[1]]
+    h, w, c = image.shape
+    uv = trailing(uv, (2,), "uv")
+    return _bilinear(_rows(image), uv, 0, h, w, wrap)[..., :c]
+
+
+def _rows(image):
+    """``(H * W, C')``: the texels as rows, three channels padded to four so
+    that each texel XLA gathers is one aligned 16-byte row."""
+    rows = image.reshape(-1, image.shape[-1])
+    return jnp.pad(rows, ((0, 0), (0, 1))) if rows.shape[1] == 3 else rows
+
+
+def _corners(t, n, wrap):
+    """Continuous texel coordinate ``t`` (centres at integers) on an axis of
+    ``n`` texels (a number or an array): the two texels either side, wrapped,
+    and the fraction between them."""
+    if wrap == "clamp":
+        t = jnp.clip(t, -1.0, n)          # beyond the edge both corners are the edge texel
+        t0 = jnp.floor(t)
+        frac = t - t0
+        i0 = t0.astype(jnp.int32)
+        hi = jnp.asarray(n, jnp.int32) - 1
+        return jnp.clip(i0, 0, hi), jnp.clip(i0 + 1, 0, hi), frac
+    t0 = jnp.floor(t)
+    frac = t - t0
+    i0 = t0.astype(jnp.int32)             # in [-1, n - 1]: t was wrapped before
+    n = jnp.asarray(n, jnp.int32)
+    return jnp.where(i0 < 0, i0 + n, i0), jnp.where(i0 + 1 >= n, i0 + 1 - n, i0 + 1), frac
+
+
+def _bilinear(rows, uv, offset, h, w, wrap):
+    """Bilinear sampling of the ``h`` x ``w`` image stored from row ``offset``
+    of ``rows`` (:func:`_rows`); ``offset``, ``h``, ``w`` are numbers or
+    arrays shaped like ``uv[..., 0]`` (one mip level per sample)."""
+    if wrap not in WRAPS:
+        raise ValueError(f"wrap must be one of {WRAPS}; got {wrap!r}")
+    u, v = uv[..., 0], uv[..., 1]
+    if wrap == "repeat":
+        # Wrap the uvs first (u - floor(u) is exact): the corners then need
+        # only a select each, not an integer division by a per-sample size.
+        u, v = u - jnp.floor(u), v - jnp.floor(v)
+    j0, j1, fx = _corners(u * jnp.asarray(w, u.dtype) - 0.5, w, wrap)
+    i0, i1, fy = _corners((1.0 - v) * jnp.asarray(h, u.dtype) - 0.5, h, wrap)
+    w = jnp.asarray(w, jnp.int32)
+    r0, r1 = offset + i0 * w, offset + i1 * w
+    fx, fy = fx[..., None], fy[..., None]
+    top = (1 - fx) * rows[r0 + j0] + fx * rows[r0 + j1]
+    bottom = (1 - fx) * rows[r1 + j0] + fx * rows[r1 + j1]
     return (1 - fy) * top + fy * bottom
 
 
@@ -118,9 +156,10 @@ def level_of_detail(duv_dx, duv_dy, height: int, width: int):
     side in texels (OpenGL's formula), 0 when the texture is magnified."""
     dx = trailing(duv_dx, (2,), "duv_dx")
     dy = trailing(duv_dy, (2,), "duv_dy")
-    size = jnp.broadcast_to(jnp.asarray([width, height], dx.dtype), dx.shape)
-    dx, dy = dx * size, dy * size
-    rho2 = jnp.maximum(jnp.sum(dx * dx, -1), jnp.sum(dy * dy, -1))
+    dx, dy = jnp.broadcast_arrays(dx, dy)
+    # Components written out: a reduction over an axis of 2 would not vectorise.
+    rho2 = jnp.maximum((dx[..., 0] * width) ** 2 + (dx[..., 1] * height) ** 2,
+                       (dy[..., 0] * width) ** 2 + (dy[..., 1] * height) ** 2)
     return jnp.maximum(0.5 * jnp.log2(jnp.maximum(rho2, 1.0)), 0.0)
 
 
@@ -136,14 +175,20 @@ def sample_mipmap(pyramid, uv, lod, wrap: str = "repeat"):
       ``(..., C)``; differentiable in uv, lod (between levels) and the pyramid.
     """
     uv = trailing(uv, (2,), "uv")
-    lod = jnp.clip(as_float(lod, "lod"), 0.0, len(pyramid) - 1.0)
+    n = len(pyramid)
+    lod = jnp.clip(as_float(lod, "lod"), 0.0, n - 1.0)
     lod = jnp.broadcast_to(lod, uv.shape[:-1])
-    samples = jnp.stack([sample_bilinear(level, uv, wrap) for level in pyramid])  # (L, ..., C)
-    k = jnp.clip(jnp.floor(lod).astype(jnp.int32), 0, len(pyramid) - 1)
-    k1 = jnp.minimum(k + 1, len(pyramid) - 1)
+    k = jnp.clip(jnp.floor(lod).astype(jnp.int32), 0, n - 1)
+    k1 = jnp.minimum(k + 1, n - 1)
     t = (lod - k)[..., None]
-    pick = jax.vmap(lambda s, a, b: (s[a], s[b]), in_axes=(1, 0, 0))
-    flat = samples.reshape(len(pyramid), -1, samples.shape[-1])
-    lo, hi = pick(flat, k.reshape(-1), k1.reshape(-1))
-    shape = uv.shape[:-1] + (samples.shape[-1],)
-    return (1 - t) * lo.reshape(shape) + t * hi.reshape(shape)
+    # Only the two levels a sample needs are read: every level lies in one
+    # flat array, and each sample looks up its levels' offsets and sizes.
+    levels = [_image(level) for level in pyramid]
+    rows = jnp.concatenate([_rows(level) for level in levels], axis=0)
+    sizes = np.array([level.shape[:2] for level in levels])
+    offsets = jnp.asarray(np.concatenate([[0], np.cumsum(sizes[:, 0] * sizes[:, 1])[:-1]]),
+                          jnp.int32)
+    hs, ws = jnp.asarray(sizes[:, 0], jnp.int32), jnp.asarray(sizes[:, 1], jnp.int32)
+    lo = _bilinear(rows, uv, offsets[k], hs[k], ws[k], wrap)
+    hi = _bilinear(rows, uv, offsets[k1], hs[k1], ws[k1], wrap)
+    return ((1 - t) * lo + t * hi)[..., :levels[0].shape[-1]]
