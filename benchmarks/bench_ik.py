@@ -1,15 +1,25 @@
 """IK on a 10-link chain, planar (hinges) and spatial (ball joints): every
 method on the same fixed-seed reachable targets, tolerance 1e-3 of the reach.
 
-For each method: the median (and 90th percentile) number of iterations, the
-share of targets reached, the time of one solve (jitted, one target at a
-time, median) and the time to solve N targets at once with ``jax.vmap`` —
-a batched while-loop runs until its slowest target stops, so the batch time
-is set by the iteration cap and the stragglers, not the median. LM is run
-twice: with ``jax.jacfwd`` Jacobians (30 forward passes for the spatial
-chain) and with ``jax.jacrev`` (3 reverse passes) capped at 30 iterations.
-The peers are each other, measured in the same run. float32.
-``python -m benchmarks bench_ik`` (N = 10 000; ``--quick`` for 1 000).
+For each method: the median (and 90th percentile, and largest) number of
+iterations, the share of targets reached, the time of one solve (jitted, one
+target at a time, median of 20) and the time to solve all N targets at once:
+one ``jax.vmap`` over the whole batch, so one ``lax.while_loop`` whose every
+operation is elementwise over N targets and which runs until its slowest
+target stops (the cap, if one never converges) — the batch time is set by
+the largest iteration count, not the median — and, for comparison, the
+previous strategy: vmapped chunks of 64 under ``lax.map``, each chunk's
+loop waiting only for its own slowest target (better where a method's
+intermediates are large, as ``jax.jacfwd``'s, or its loop is a scan of
+tiny steps, as FABRIK's).
+
+The Jacobian of the gradient methods comes from the chain's closed-form
+:func:`toon3d.ik.effector_jacobian` ("closed form": one forward pass per
+iteration) or, for reference, from ``jax.jacfwd`` / ``jax.jacrev`` of the
+forward kinematics (one pass per parameter / per effector coordinate);
+Adam's gradient from ``jax.grad`` or ``J^T r``. The peers are each other, measured in the same
+run. float32. ``python -m benchmarks bench_ik`` (N = 10 000; ``--quick``
+for 1 000).
 """
 
 from __future__ import annotations
@@ -21,7 +31,7 @@ import time
 import numpy as np
 
 LINKS = 10
-CHUNK = 64  # targets per vmapped chunk of the batch
+CHUNK = 64  # targets per vmapped chunk in the chunked strategy
 
 
 def _timed(fn, *args, repeat=3):
@@ -46,13 +56,20 @@ def methods(chain):
     p0 = ik.forward(chain, x0)
     tol = 1e-3 * float(chain.reach)
     fk = lambda x: ik.end_effector(chain, x)  # noqa: E731
+    vj = lambda x: ik.effector_jacobian(chain, x)  # noqa: E731
     return tol, {
-        "gradient descent (Adam)": lambda g: ik.gradient_descent(fk, g, x0, tol=tol, max_iters=2000),
-        "Gauss-Newton": lambda g: ik.gauss_newton(fk, g, x0, tol=tol, max_iters=100),
-        "Levenberg-Marquardt": lambda g: ik.levenberg_marquardt(fk, g, x0, tol=tol, max_iters=100),
-        "LM, jacrev, <= 30 it": lambda g: ik.levenberg_marquardt(fk, g, x0, tol=tol, max_iters=30,
-                                                                 jacobian=jax.jacrev),
-        "damped least squares": lambda g: ik.damped_least_squares(fk, g, x0, tol=tol, max_iters=200),
+        "Adam, jax.grad": lambda g: ik.gradient_descent(fk, g, x0, tol=tol, max_iters=2000),
+        "Adam, closed form": lambda g: ik.gradient_descent(fk, g, x0, tol=tol, max_iters=2000,
+                                                           value_and_jacobian=vj),
+        "Gauss-Newton, closed f.": lambda g: ik.gauss_newton(fk, g, x0, tol=tol, max_iters=100,
+                                                             value_and_jacobian=vj),
+        "LM, closed form": lambda g: ik.levenberg_marquardt(fk, g, x0, tol=tol, max_iters=100,
+                                                            value_and_jacobian=vj),
+        "LM, jacfwd": lambda g: ik.levenberg_marquardt(fk, g, x0, tol=tol, max_iters=100),
+        "LM, jacrev": lambda g: ik.levenberg_marquardt(fk, g, x0, tol=tol, max_iters=100,
+                                                       jacobian=jax.jacrev),
+        "DLS, closed form": lambda g: ik.damped_least_squares(fk, g, x0, tol=tol, max_iters=200,
+                                                              value_and_jacobian=vj),
         "CCD": lambda g: ik.solve_ccd_positions(p0, g, tol=tol, max_iters=300),
         "FABRIK": lambda g: ik.fabrik(p0, g, tol=tol, max_iters=200),
     }
@@ -69,14 +86,14 @@ def run(kind: str, n: int, n_single: int = 20):
     tol, table = methods(chain)
     print(f"{kind} chain, {LINKS} links, reach {float(chain.reach):.1f}, tolerance {tol:.0e}, "
           f"{n} fixed-seed reachable targets")
-    print(f"  {'method':<24} {'median it':>9} {'p90 it':>7} {'reached':>8} {'one solve':>11} "
-          f"{f'{n} (vmap/{CHUNK})':>12} {'per target':>11}")
+    print(f"  {'method':<22} {'median it':>9} {'p90':>5} {'max':>5} {'reached':>8} {'one solve':>11} "
+          f"{f'{n} at once':>12} {f'in {CHUNK}s':>9}")
     rows = {}
     for name, solve in table.items():
-        # vmap in chunks: each chunk's working set stays in cache and waits
-        # only for its own slowest target (3x faster here than one 10k vmap).
-        batch = jax.jit(lambda g, solve=solve: jax.lax.map(solve, g, batch_size=CHUNK))
+        batch = jax.jit(jax.vmap(solve))
         res, t_batch = _timed(batch, goals, repeat=1)
+        chunked = jax.jit(lambda g, solve=solve: jax.lax.map(solve, g, batch_size=CHUNK))
+        _, t_chunked = _timed(chunked, goals, repeat=1)
         single = jax.jit(solve)
         jax.block_until_ready(single(goals[0]))
         one = []
@@ -87,17 +104,24 @@ def run(kind: str, n: int, n_single: int = 20):
         it = np.asarray(res.iterations)
         reached = float(np.mean(np.asarray(res.error) <= tol))
         rows[name] = dict(median=float(np.median(it)), p90=float(np.percentile(it, 90)),
-                          reached=reached, single_s=statistics.median(one), batch_s=t_batch)
-        print(f"  {name:<24} {np.median(it):9.1f} {np.percentile(it, 90):7.1f} {reached * 100:7.1f}% "
-              f"{statistics.median(one) * 1e6:9.0f} µs {t_batch:10.3f} s {t_batch / n * 1e6:9.1f} µs")
-    lm, fast = rows["Levenberg-Marquardt"], rows["LM, jacrev, <= 30 it"]
-    print(f"  goal: LM median iterations <= 10: {lm['median']:.0f} ({'met' if lm['median'] <= 10 else 'missed'}); "
-          f"{n} targets in <= 1 s: jacfwd {lm['batch_s']:.2f} s, jacrev capped at 30 iterations "
-          f"{fast['batch_s']:.2f} s with {fast['reached'] * 100:.1f}% reached "
-          f"({'met' if min(lm['batch_s'], fast['batch_s']) <= 1 else 'missed'} on this machine)")
-    base = rows["Levenberg-Marquardt"]["batch_s"]
-    print("  batch time relative to LM: " + ", ".join(
-        f"{k} {v['batch_s'] / base:.2f}x" for k, v in rows.items() if k != "Levenberg-Marquardt"))
+                          max=int(it.max()), reached=reached, single_s=statistics.median(one),
+                          batch_s=t_batch, chunked_s=t_chunked)
+        print(f"  {name:<22} {np.median(it):9.1f} {np.percentile(it, 90):5.0f} {it.max():5d} "
+              f"{reached * 100:7.1f}% {statistics.median(one) * 1e6:9.0f} µs {t_batch:10.3f} s "
+              f"{t_chunked:7.3f} s")
+    lm = rows["LM, closed form"]
+    print(f"  goal: LM median iterations <= 10: {lm['median']:.0f} "
+          f"({'met' if lm['median'] <= 10 else 'missed'}); {n} targets in <= 1 s: "
+          f"{lm['batch_s']:.3f} s, {lm['reached'] * 100:.1f}% reached "
+          f"({'met' if lm['batch_s'] <= 1 else 'missed'} on this machine)")
+    ref = rows["LM, jacfwd"]
+    print(f"  LM closed form at once vs the reference LM (jacfwd) at its best "
+          f"({min(ref['batch_s'], ref['chunked_s']):.2f} s): "
+          f"{min(ref['batch_s'], ref['chunked_s']) / lm['batch_s']:.0f}x faster")
+    base = lm["batch_s"]
+    print("  best batch time relative to LM, closed form: " + ", ".join(
+        f"{k} {min(v['batch_s'], v['chunked_s']) / base:.2f}x" for k, v in rows.items()
+        if k != "LM, closed form"))
     return rows
 
 

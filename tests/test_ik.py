@@ -60,20 +60,44 @@ def test_values_and_gradients_are_finite_at_zero_angle(kind, planar, spatial):
     np.testing.assert_allclose(np.asarray(g).flat[1], numeric, rtol=1e-6, atol=1e-9)
 
 
+def _tilted_hinges():
+    """A 3D hinge chain with uneven links and axes of every direction (not unit length)."""
+    rng = np.random.default_rng(4)
+    return ik.make_chain(rng.normal(size=(5, 3)) * 0.3, "hinge", axes=rng.normal(size=(5, 3)),
+                         base=(0.1, -0.2, 0.3))
+
+
+@pytest.mark.parametrize("kind", ["hinge", "tilted hinge", "ball"])
+def test_effector_jacobian_is_jacfwd_of_the_forward_kinematics(kind, planar, spatial):
+    """The closed-form (geometric) Jacobian equals jax.jacfwd of the same
+    forward kinematics, in random poses and in the straight rest pose, and so
+    do its own derivatives there (finite at zero angle)."""
+    chain = {"hinge": planar, "tilted hinge": _tilted_hinges(), "ball": spatial}[kind]
+    fk = lambda x: ik.end_effector(chain, x)  # noqa: E731
+    x = ik.random_params(chain, jax.random.PRNGKey(1), 6, 1.5).at[0].set(0.0)
+    e, jac = jax.jit(jax.vmap(lambda x: ik.effector_jacobian(chain, x)))(x)
+    np.testing.assert_allclose(e, jax.vmap(fk)(x), atol=1e-14)
+    np.testing.assert_allclose(jac, jax.jit(jax.vmap(jax.jacfwd(fk)))(x), atol=1e-13)
+    zero = jnp.zeros(chain.param_shape)
+    d_jac = jax.jit(jax.jacfwd(lambda x: ik.effector_jacobian(chain, x)[1]))(zero)
+    assert np.all(np.isfinite(d_jac))
+    np.testing.assert_allclose(d_jac, jax.jit(jax.jacfwd(jax.jacfwd(fk)))(zero), atol=1e-13)
+
+
 def test_wrong_param_shape_is_an_error(planar):
     with pytest.raises(ValueError, match="params must have shape \\(6,\\) for a hinge chain"):
         ik.forward(planar, jnp.zeros((6, 3)))
 
 
 SOLVERS = {
-    "adam": lambda fk, t, x0, tol, lo, hi: ik.gradient_descent(fk, t, x0, tol=tol, max_iters=3000,
-                                                               lower=lo, upper=hi),
-    "gauss_newton": lambda fk, t, x0, tol, lo, hi: ik.gauss_newton(fk, t, x0, tol=tol,
-                                                                   lower=lo, upper=hi),
-    "levenberg_marquardt": lambda fk, t, x0, tol, lo, hi: ik.levenberg_marquardt(
-        fk, t, x0, tol=tol, lower=lo, upper=hi),
-    "dls": lambda fk, t, x0, tol, lo, hi: ik.damped_least_squares(fk, t, x0, tol=tol,
-                                                                  lower=lo, upper=hi),
+    "adam": lambda fk, t, x0, tol, lo, hi, vj=None: ik.gradient_descent(
+        fk, t, x0, tol=tol, max_iters=3000, lower=lo, upper=hi, value_and_jacobian=vj),
+    "gauss_newton": lambda fk, t, x0, tol, lo, hi, vj=None: ik.gauss_newton(
+        fk, t, x0, tol=tol, lower=lo, upper=hi, value_and_jacobian=vj),
+    "levenberg_marquardt": lambda fk, t, x0, tol, lo, hi, vj=None: ik.levenberg_marquardt(
+        fk, t, x0, tol=tol, lower=lo, upper=hi, value_and_jacobian=vj),
+    "dls": lambda fk, t, x0, tol, lo, hi, vj=None: ik.damped_least_squares(
+        fk, t, x0, tol=tol, lower=lo, upper=hi, value_and_jacobian=vj),
 }
 
 
@@ -91,6 +115,25 @@ def test_gradient_solvers_reach_reachable_targets(name, kind, planar, spatial):
     # the reported error is the true one
     ends = jax.vmap(fk)(res.x)
     np.testing.assert_allclose(jnp.linalg.norm(ends - targets, axis=1), res.error, atol=1e-12)
+
+
+@pytest.mark.parametrize("name", sorted(SOLVERS))
+@pytest.mark.parametrize("kind", ["hinge", "ball"])
+def test_closed_form_jacobian_takes_the_same_steps_as_jacfwd(name, kind, planar, spatial):
+    """value_and_jacobian=effector_jacobian only changes how J is computed:
+    every solver takes the same steps as with jax.jacfwd (or jax.grad)."""
+    chain = planar if kind == "hinge" else spatial
+    targets = _targets(chain, 4, seed=5)
+    x0 = jnp.full(chain.param_shape, 0.1)
+    tol = 1e-3 * float(chain.reach)
+    fk = lambda x: ik.end_effector(chain, x)  # noqa: E731
+    vj = lambda x: ik.effector_jacobian(chain, x)  # noqa: E731
+    solve = SOLVERS[name]
+    ref, fast = jax.jit(jax.vmap(lambda t: (solve(fk, t, x0, tol, None, None),
+                                            solve(fk, t, x0, tol, None, None, vj))))(targets)
+    np.testing.assert_array_equal(fast.iterations, ref.iterations)
+    np.testing.assert_allclose(fast.x, ref.x, atol=1e-9)
+    np.testing.assert_allclose(fast.error, ref.error, atol=1e-12)
 
 
 def test_lm_needs_few_iterations(planar):

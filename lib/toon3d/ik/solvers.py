@@ -15,9 +15,15 @@ minimises the residual ``r(x) = fk(x) - target``:
   robotics form (Wampler 1986; Buss, "Introduction to inverse kinematics
   with Jacobian transpose, pseudoinverse and damped least squares", 2004).
 
-Joint limits project each step onto a box. Every solver is one item, runs
-under ``jax.jit`` as a ``lax.while_loop`` that stops at ``tol`` (distance)
-or ``max_iters``, and batches with ``jax.vmap`` (10k targets at once).
+The Jacobian comes from the same ``fk`` by ``jax.jacfwd`` (or
+``jax.jacrev``); a solver also takes ``value_and_jacobian``, a function
+computing ``fk`` and its Jacobian together, such as the chain's closed-form
+:func:`toon3d.ik.effector_jacobian`, which the tests check against
+``jax.jacfwd``. Joint limits project each step onto a box. Every solver is
+one item, runs under ``jax.jit`` as a ``lax.while_loop`` that stops at
+``tol`` (distance) or ``max_iters``, and batches with ``jax.vmap``: one
+``vmap`` over 10 000 targets runs a single loop until the slowest target
+stops, every operation in it elementwise over the batch.
 """
 
 from __future__ import annotations
@@ -53,31 +59,68 @@ def _flat(fk, x0):
     return f, jnp.ravel(x0), shape
 
 
+def _residuals(fk, target, shape, jacobian, value_and_jacobian):
+    """``v -> (r, J)``: the residual ``fk(x) - target`` ``(m,)`` and its
+    Jacobian ``(m, n)`` at the flat parameters ``v``, from ``jacobian(fk)`` or
+    from a ``value_and_jacobian`` that computes both in one pass."""
+    m = target.shape[0]
+    if value_and_jacobian is None:
+        def f(v):
+            return jnp.ravel(fk(v.reshape(shape)))
+
+        def rj(v):
+            return f(v) - target, jacobian(f)(v)
+    else:
+        def rj(v):
+            value, jac = value_and_jacobian(v.reshape(shape))
+            return jnp.ravel(value) - target, jnp.reshape(jac, (m, -1))
+    return rj
+
+
+def _norm(r):
+    return jnp.sqrt(jnp.sum(r * r))
+
+
 def gradient_descent(fk, target, x0, optimizer=None, tol=1e-3, max_iters=1000,
-                     lower=None, upper=None) -> IKResult:
+                     lower=None, upper=None, value_and_jacobian=None) -> IKResult:
     """Minimise ``1/2 |fk(x) - target|^2`` with an optax optimiser
-    (default ``optax.adam(0.05)``)."""
+    (default ``optax.adam(0.05)``).
+
+    The gradient is ``jax.grad`` of that loss, or ``J^T r`` when
+    ``value_and_jacobian`` (``x -> (fk(x), d fk / dx)``, e.g.
+    :func:`toon3d.ik.effector_jacobian`) is given. One iteration evaluates the
+    function and its gradient once: at the new point, which both measures the
+    error and gives the next step.
+    """
     opt = optax.adam(0.05) if optimizer is None else optimizer
     target = jnp.ravel(target)
     f, v0, shape = _flat(fk, x0)
+    lo, hi = _r(lower), _r(upper)
 
-    def loss(v):
-        r = f(v) - target
-        return 0.5 * jnp.sum(r * r)
+    if value_and_jacobian is None:
+        def error_and_grad(v):
+            loss, g = jax.value_and_grad(lambda v: 0.5 * jnp.sum((f(v) - target) ** 2))(v)
+            return jnp.sqrt(2.0 * loss), g
+    else:
+        rj = _residuals(fk, target, shape, None, value_and_jacobian)
+
+        def error_and_grad(v):
+            r, jac = rj(v)
+            return _norm(r), jnp.sum(jac * r[:, None], axis=0)
 
     def cond(state):
-        _, _, i, err = state
+        _, _, i, err, _ = state
         return (err > tol) & (i < max_iters)
 
     def body(state):
-        v, s, i, _ = state
-        g = jax.grad(loss)(v)
+        v, s, i, _, g = state
         updates, s = opt.update(g, s, v)
-        v = _project(optax.apply_updates(v, updates), _r(lower), _r(upper))
-        return v, s, i + 1, jnp.linalg.norm(f(v) - target)
+        v = _project(optax.apply_updates(v, updates), lo, hi)
+        err, g = error_and_grad(v)
+        return v, s, i + 1, err, g
 
-    err0 = jnp.linalg.norm(f(v0) - target)
-    v, _, i, err = jax.lax.while_loop(cond, body, (v0, opt.init(v0), 0, err0))
+    err0, g0 = error_and_grad(v0)
+    v, _, i, err, _ = jax.lax.while_loop(cond, body, (v0, opt.init(v0), 0, err0, g0))
     return IKResult(v.reshape(shape), i, err)
 
 
@@ -115,91 +158,127 @@ def solve_spd(a, b):
     return jnp.linalg.solve(a, b)
 
 
-def levenberg_marquardt(fk, target, x0, tol=1e-3, max_iters=100, damping=1e-2,
+def _column_norms2(jac):
+    """``diag(J^T J)``, ``(n,)``; row by row for a point effector (elementwise under vmap)."""
+    if jac.shape[0] <= 3:
+        return sum(jac[a] * jac[a] for a in range(jac.shape[0]))
+    return jnp.sum(jac * jac, axis=0)
+
+
+def _damped_step(jac, r, damping, scale=None):
+    """``J_s^T (J_s J_s^T + damping I)^-1 r`` with ``J_s = J diag(scale)^-1/2``
+    (no scaling if ``scale`` is None), unscaled back: ``(n,)``.
+
+    For ``m <= 3`` rows the ``m x m`` system is built and solved entry by
+    entry, so that under ``vmap`` every operation is elementwise over the
+    batch or a short sum over the parameters (no ``(B, m, n)`` products).
+    """
+    m = jac.shape[0]
+    inv = None if scale is None else 1.0 / scale
+    if m <= 3:
+        rows = [jac[a] for a in range(m)]
+        weighted = rows if inv is None else [row * inv for row in rows]
+        gram = jnp.stack([jnp.stack([jnp.sum(weighted[a] * rows[b]) + (damping if a == b else 0.0)
+                                     for b in range(m)]) for a in range(m)])
+        y = solve_spd(gram, r)
+        return sum(weighted[a] * y[a] for a in range(m))
+    jac_s = jac if inv is None else jac * jnp.sqrt(inv)[None]
+    y = solve_spd(_gram(jac_s) + damping * jnp.eye(m, dtype=jac.dtype), r)
+    step = jnp.sum(jac_s * y[:, None], axis=0)
+    return step if inv is None else step * jnp.sqrt(inv)
+
+
+def levenberg_marquardt(fk, target, x0, tol=1e-3, max_iters=100, damping=1e-1,
                         damping_fixed=False, lower=None, upper=None,
-                        jacobian=jax.jacfwd) -> IKResult:
+                        jacobian=jax.jacfwd, value_and_jacobian=None) -> IKResult:
     """Levenberg-Marquardt with Marquardt's scaling ``D = diag(J^T J) + I``.
 
-    One iteration is one Jacobian and one small linear solve; a refused step
-    still counts. With ``damping_fixed=True`` the damping never changes
-    (Gauss-Newton when it is tiny). ``jacobian`` is ``jax.jacfwd`` (one
-    forward pass per parameter) or ``jax.jacrev`` (one reverse pass per
-    effector coordinate: cheaper for a 3D effector on a long chain; see
-    ``benchmarks/bench_ik.py``).
+    One iteration is one trial step: a small linear solve, then the function
+    and its Jacobian at the trial point (kept if the step is taken, so the
+    next iteration needs no new evaluation). A refused step still counts.
+    With ``damping_fixed=True`` the damping never changes (Gauss-Newton when
+    it is tiny). ``jacobian`` is ``jax.jacfwd`` (one forward pass per
+    parameter) or ``jax.jacrev`` (one reverse pass per effector coordinate);
+    ``value_and_jacobian``, a function ``x -> (fk(x), d fk / dx)`` such as
+    :func:`toon3d.ik.effector_jacobian` (one pass for both), replaces them.
+    See ``benchmarks/bench_ik.py`` for what each costs.
+
+    The starting damping, 0.1 of the scaled ``J^T J``, keeps the first steps
+    from a nearly straight chain short: a smaller one (1e-2) lets them swing
+    the chain far past the target and costs the slowest tenth of targets
+    15-20 iterations instead of 5-6.
     """
     target = jnp.ravel(target)
-    f, v0, shape = _flat(fk, x0)
+    _, v0, shape = _flat(fk, x0)
+    rj = _residuals(fk, target, shape, jacobian, value_and_jacobian)
     lo, hi = _r(lower), _r(upper)
-    m = target.shape[0]
 
     def cond(state):
-        _, _, i, err = state
+        _, _, _, _, i, err = state
         return (err > tol) & (i < max_iters)
 
     def body(state):
-        v, lam, i, err = state
-        r = f(v) - target
-        jac = jacobian(f)(v)
+        v, r, jac, lam, i, err = state
         # (J^T J + lam D) dx = -J^T r with D = diag(J^T J) + 1. Scaling by
         # D^(-1/2) and the push-through identity (A^T A + lam I)^-1 A^T =
         # A^T (A A^T + lam I)^-1 turn the n x n system into an m x m one
         # (m = 3 for a point effector), solved in closed form.
-        scale = jnp.sum(jac * jac, axis=0) + 1.0
-        jac_s = jac / jnp.sqrt(scale)[None]
-        y = solve_spd(_gram(jac_s) + lam * jnp.eye(m, dtype=v.dtype), -r)
-        step = jnp.sum(jac_s * y[:, None], axis=0) / jnp.sqrt(scale)
-        v_new = _project(v + step, lo, hi)
-        err_new = jnp.linalg.norm(f(v_new) - target)
-        better = err_new < err
+        scale = _column_norms2(jac) + 1.0
+        v_new = _project(v + _damped_step(jac, -r, lam, scale), lo, hi)
+        r_new, jac_new = rj(v_new)
+        err_new = _norm(r_new)
         if damping_fixed:
-            lam_new = lam
-            v, err = v_new, err_new
-        else:
-            lam_new = jnp.where(better, jnp.maximum(lam / 3.0, 1e-9), jnp.minimum(lam * 4.0, 1e9))
-            v = jnp.where(better, v_new, v)
-            err = jnp.where(better, err_new, err)
-        return v, lam_new, i + 1, err
+            return v_new, r_new, jac_new, lam, i + 1, err_new
+        better = err_new < err
+        lam = jnp.where(better, jnp.maximum(lam / 3.0, 1e-9), jnp.minimum(lam * 4.0, 1e9))
 
-    err0 = jnp.linalg.norm(f(v0) - target)
+        def keep(new, old):
+            return jnp.where(better, new, old)
+
+        return (keep(v_new, v), keep(r_new, r), keep(jac_new, jac), lam, i + 1,
+                keep(err_new, err))
+
+    r0, jac0 = rj(v0)
     lam0 = jnp.asarray(damping, dtype=v0.dtype)
-    v, _, i, err = jax.lax.while_loop(cond, body, (v0, lam0, 0, err0))
+    v, _, _, _, i, err = jax.lax.while_loop(cond, body, (v0, r0, jac0, lam0, 0, _norm(r0)))
     return IKResult(v.reshape(shape), i, err)
 
 
 def gauss_newton(fk, target, x0, tol=1e-3, max_iters=100, lower=None, upper=None,
-                 jacobian=jax.jacfwd) -> IKResult:
+                 jacobian=jax.jacfwd, value_and_jacobian=None) -> IKResult:
     """Plain Gauss-Newton: Levenberg-Marquardt with a fixed, tiny damping
     (1e-6, enough to keep the solve finite at a singular pose)."""
     return levenberg_marquardt(fk, target, x0, tol, max_iters, damping=1e-6,
-                               damping_fixed=True, lower=lower, upper=upper, jacobian=jacobian)
+                               damping_fixed=True, lower=lower, upper=upper, jacobian=jacobian,
+                               value_and_jacobian=value_and_jacobian)
 
 
 def damped_least_squares(fk, target, x0, tol=1e-3, max_iters=200, damping=0.05,
                          max_step=None, lower=None, upper=None,
-                         jacobian=jax.jacfwd) -> IKResult:
+                         jacobian=jax.jacfwd, value_and_jacobian=None) -> IKResult:
     """Damped least squares: ``dx = J^T (J J^T + damping^2 I)^-1 e`` with
     ``e = target - fk(x)``, its length capped at ``max_step`` if given
-    (Buss 2004, section 5)."""
+    (Buss 2004, section 5). ``jacobian`` and ``value_and_jacobian`` as for
+    :func:`levenberg_marquardt`; one iteration is one step and one
+    evaluation of the function and its Jacobian."""
     target = jnp.ravel(target)
-    f, v0, shape = _flat(fk, x0)
+    _, v0, shape = _flat(fk, x0)
+    rj = _residuals(fk, target, shape, jacobian, value_and_jacobian)
     lo, hi = _r(lower), _r(upper)
-    m = target.shape[0]
 
     def cond(state):
-        _, i, err = state
+        _, _, _, i, err = state
         return (err > tol) & (i < max_iters)
 
     def body(state):
-        v, i, _ = state
-        e = target - f(v)
+        v, r, jac, i, err = state
+        e = -r
         if max_step is not None:
-            norm = jnp.linalg.norm(e)
-            e = e * jnp.minimum(1.0, max_step / jnp.maximum(norm, 1e-30))
-        jac = jacobian(f)(v)
-        y = solve_spd(_gram(jac) + damping ** 2 * jnp.eye(m, dtype=v.dtype), e)
-        v = _project(v + jnp.sum(jac * y[:, None], axis=0), lo, hi)
-        return v, i + 1, jnp.linalg.norm(f(v) - target)
+            e = e * jnp.minimum(1.0, max_step / jnp.maximum(err, 1e-30))
+        v = _project(v + _damped_step(jac, e, damping ** 2), lo, hi)
+        r, jac = rj(v)
+        return v, r, jac, i + 1, _norm(r)
 
-    err0 = jnp.linalg.norm(f(v0) - target)
-    v, i, err = jax.lax.while_loop(cond, body, (v0, 0, err0))
+    r0, jac0 = rj(v0)
+    v, _, _, i, err = jax.lax.while_loop(cond, body, (v0, r0, jac0, 0, _norm(r0)))
     return IKResult(v.reshape(shape), i, err)
