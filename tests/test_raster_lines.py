@@ -168,3 +168,15 @@ def test_fast_and_exact_batch_paths_agree():
         assert fast.dtype == np.int32 and exact.dtype == np.int64
         np.testing.assert_array_equal(fast, exact)
         np.testing.assert_array_equal(seg, seg2)
+
+
+def test_coordinates_beyond_the_fast_path_stay_int32_and_exact():
+    rng = np.random.default_rng(13)
+    s = rng.integers(-2 ** 21, 2 ** 21, (300, 4))
+    s[:, 2:] = s[:, :2] + rng.integers(-60, 60, (300, 2))      # short lines far out
+    for ties in raster.lines.TIES:
+        pixels, seg = raster.lines_pixels(s, ties=ties)
+        exact, seg2 = raster.lines._lines_pixels_exact(s, raster.line_steps(s), ties)
+        assert pixels.dtype == np.int32
+        np.testing.assert_array_equal(pixels, exact)
+        np.testing.assert_array_equal(seg, seg2)

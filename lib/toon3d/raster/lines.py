@@ -30,6 +30,8 @@ Book: ch. 2, pp. 23-25 (``CCanvas::DrawLine``).
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 
 TIES = ("start", "end")
@@ -157,16 +159,21 @@ def lines_pixels(segments, *, ties: str = "start") -> tuple[np.ndarray, np.ndarr
       sum of ``steps + 1``. int32 when every coordinate fits in it (the usual
       case: half the memory traffic), int64 otherwise.
 
+    Coordinates below 2**19 take the fast path (:func:`_lines_pixels_packed`);
+    larger ones the exact int64 formula.
+
     Vectorised NumPy on the host: the output size depends on the data, so
     this is not jittable.
     """
     _check_ties(ties)
     s = _segments(segments)
     steps = line_steps(s)
-    reach = int(np.abs(s).max(initial=0)) + int(steps.max(initial=0))
-    if int(steps.max(initial=0)) < 2 ** 20 and reach < 2 ** 30:
-        return _lines_pixels_chunked(s, steps, ties)
-    return _lines_pixels_exact(s, steps, ties)
+    if int(np.abs(s).max(initial=0)) < 2 ** 19 and sys.byteorder == "little":
+        return _lines_pixels_packed(s, steps, ties)
+    pixels, seg = _lines_pixels_exact(s, steps, ties)
+    if int(np.abs(s).max(initial=0)) < 2 ** 31:
+        pixels = pixels.astype(np.int32)
+    return pixels, seg
 
 
 def _lines_pixels_exact(s, steps, ties):
@@ -186,18 +193,32 @@ def _lines_pixels_exact(s, steps, ties):
     return out, seg
 
 
-#: Pixels per block in :func:`_lines_pixels_chunked` (its scratch arrays stay in cache).
+#: Pixels per block in :func:`_lines_pixels_packed` (its scratch arrays stay in cache).
 _BLOCK = 1 << 15
 
 
-def _lines_pixels_chunked(s, steps, ties):
-    """The batch formula, fast: per block of segments, every per-segment
-    constant is spread over its pixels with ``np.repeat`` (a streaming copy)
-    rather than gathered, and the minor offset is
-    ``floor(k * 2a/(2n) + (bias + 1/2)/(2n))`` in float64. The exact value
-    ``(2 k a + bias) / (2 n)`` is a multiple of ``1/(2n)``; adding ``1/(4n)``
-    keeps it at least ``1/(4n)`` from an integer, far more than float64's
-    rounding for ``n < 2**20``, so the floor is exact."""
+def _lines_pixels_packed(s, steps, ties):
+    """The batch formula, fast, for coordinates below 2**19 in size.
+
+    Each output pixel, an (x, y) pair of int32, is read as one little-endian
+    int64 ``x + 2**32 y``, and that number is computed directly, in float64,
+    where it is an exact integer (below 2**53). Per segment it is
+
+        P0 + QK k + QM floor(v),   v = k 2a / (2n) + (bias + 1/2) / (2n),
+
+    with ``P0`` the start pixel, ``k`` the step, ``floor(v)`` the minor
+    offset (:func:`line_pixel`'s ``(2 k a + bias) // (2 n)``: the exact ``v``
+    is a multiple of ``1/(2n)`` plus ``1/(4n)``, so at least ``1/(4n)`` from
+    an integer, and float64 misses it by less than 2**-29) and ``QK``,
+    ``QM`` each ``+-1`` or ``+-2**32``: the steps along the major and minor
+    axis, in x (low word) or y (high word). A negative x would borrow from y,
+    so x is offset by 2**31 and the offset removed afterwards from the low
+    word alone (flipping its top bit).
+
+    Per block of segments, every per-segment constant is spread over its
+    pixels with ``np.repeat`` (a streaming copy, 4x faster than a gather):
+    a dozen passes over cache-sized arrays, and one write of the result.
+    """
     count = steps + 1
     end = np.cumsum(count)
     start = end - count
@@ -207,31 +228,42 @@ def _lines_pixels_chunked(s, steps, ties):
     inv = 1.0 / np.maximum(2 * steps, 1)
     slope = 2 * np.minimum(abs(dx), abs(dy)) * inv
     base = ((steps - 1 if ties == "start" else steps) + 0.5) * inv
+    high = float(2 ** 32)
     sx, sy = np.sign(dx).astype(np.float64), np.sign(dy).astype(np.float64)
-    # x = x0 + ax * k + cx * minor (and y likewise): one of a, c is the sign.
-    ax = np.where(x_major, sx, 0.0)
-    cx, ay = sx - ax, np.where(x_major, 0.0, sy)
-    cy = sy - ay
+    qk = np.where(x_major, sx, high * sy)
+    qm = np.where(x_major, high * sy, sx)
+    negative = int(np.minimum(s[:, 0], s[:, 2]).min(initial=0)) < 0
+    x_offset = 2 ** 31 if negative else 0
+    p0 = (s[:, 0] + x_offset) + high * s[:, 1]
     out = np.empty((total, 2), dtype=np.int32)
+    packed = out.view(np.int64).reshape(-1)
     seg = np.repeat(np.arange(len(s), dtype=np.int32), count)
     cuts = np.searchsorted(end, np.arange(_BLOCK, total, _BLOCK), side="left") + 1
     bounds = np.unique(np.concatenate([[0], cuts, [len(s)]]).clip(0, len(s)))
+    # Within a block, pixels are numbered from the block's first: shift each
+    # segment's constants by its first slot k0 there (for all blocks at once).
+    k0 = (start - start[bounds[:-1]][np.searchsorted(bounds, np.arange(len(s)), "right") - 1])
+    k0 = k0.astype(np.float64)
+    base -= k0 * slope
+    p0 -= k0 * qk
     j = np.arange(int(count.max(initial=1)) + _BLOCK + 1, dtype=np.float64)
     for s0, s1 in zip(bounds[:-1], bounds[1:]):
         c = count[s0:s1]
-        p0 = int(start[s0])
-        m = int(end[s1 - 1]) - p0
-        k0 = (start[s0:s1] - p0).astype(np.float64)        # each segment's first slot
+        o = int(start[s0])
+        m = int(end[s1 - 1]) - o
         jm = j[:m]
-        minor = np.repeat(slope[s0:s1], c)
-        minor *= jm
-        minor += np.repeat(base[s0:s1] - k0 * slope[s0:s1], c)
-        np.floor(minor, out=minor)
-        for col, a_, c_ in ((0, ax, cx), (1, ay, cy)):
-            v = np.repeat(s[s0:s1, col] - a_[s0:s1] * k0, c)
-            v += np.repeat(a_[s0:s1], c) * jm
-            v += np.repeat(c_[s0:s1], c) * minor
-            out[p0:p0 + m, col] = v
+        v = np.repeat(slope[s0:s1], c)
+        v *= jm
+        v += np.repeat(base[s0:s1], c)
+        np.floor(v, out=v)                                 # the minor offset
+        v *= np.repeat(qm[s0:s1], c)
+        major = np.repeat(qk[s0:s1], c)
+        major *= jm
+        v += major
+        v += np.repeat(p0[s0:s1], c)
+        np.copyto(packed[o:o + m], v, casting="unsafe")
+    if negative:
+        packed ^= 2 ** 31
     return out, seg
 
 
