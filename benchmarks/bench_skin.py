@@ -5,9 +5,21 @@ Peers, measured in the same run:
 - the memory-bandwidth bound: the bytes skinning must read and write (points,
   joint indices, weights in; positions out) divided by the copy bandwidth
   measured here on a working set of the same size (and, for reference, on a
-  large one that does not fit in cache).
+  large one that does not fit in cache);
+- other JAX layouts of the same sum: each influence's point moved and then
+  blended (the book's order), and whole rows gathered from a ``(J, 12)``
+  table with ``jnp.take`` and contracted with ``einsum``;
+- two diagnostics that split the library's time: the 48 table look-ups per
+  vertex alone (4 influences x 12 matrix entries, summed, no arithmetic),
+  and one streaming pass over the same inputs and output with no look-ups.
 
-float32, the library's default. ``python -m benchmarks bench_skin``.
+What XLA makes of it (``jax.jit(skin.linear_blend_skin).lower(...).compile()
+.as_text()``): the small ``(12, J)`` table, then one loop fusion over the
+output with every look-up fused in. The look-ups are what is left: XLA:CPU
+emits them as scalar loads (LLVM uses no hardware gathers here; see the
+object code with ``XLA_FLAGS=--xla_dump_to=DIR``), about a cycle each, so
+the library runs at the look-ups' time plus one streaming pass, several
+times the bandwidth bound. float32, the library's default. ``python -m benchmarks bench_skin``.
 """
 
 from __future__ import annotations
@@ -51,6 +63,52 @@ def numpy_lbs(points, joints, weights, mats):
     return np.einsum("vk,vkij,vj->vi", weights, mats[joints][:, :, :3, :], hom)
 
 
+def apply_then_blend(points, joints, weights, mats):
+    """Each influence's matrix applied to the point, then the results blended
+    by weight (the book's order, :func:`toon3d.skin.skin_vertex`), with the
+    same structure-of-arrays look-ups as the library."""
+    import jax.numpy as jnp
+
+    n = mats.shape[0]
+    table = jnp.swapaxes(mats[:, :3, :].reshape(n, 12), 0, 1)
+    x, y, z = points[:, 0], points[:, 1], points[:, 2]
+    out = [0.0, 0.0, 0.0]
+    for k in range(joints.shape[1]):
+        e = [table[c].at[joints[:, k]].get(mode="promise_in_bounds") for c in range(12)]
+        for i in range(3):
+            out[i] = out[i] + weights[:, k] * (e[4 * i] * x + e[4 * i + 1] * y + e[4 * i + 2] * z
+                                               + e[4 * i + 3])
+    return jnp.stack(out, axis=-1)
+
+
+def take_rows(points, joints, weights, mats):
+    """Rows of a ``(J, 12)`` table gathered with ``jnp.take`` into ``(V, K, 12)``,
+    blended and applied with ``einsum``."""
+    import jax.numpy as jnp
+
+    rows = jnp.take(mats[:, :3, :].reshape(mats.shape[0], 12), joints, axis=0)
+    blended = jnp.einsum("vk,vkc->vc", weights, rows).reshape(-1, 3, 4)
+    return jnp.einsum("vrc,vc->vr", blended[..., :3], points) + blended[..., 3]
+
+
+def lookups_only(points, joints, weights, mats):
+    """Diagnostic: the library's 48 look-ups per vertex, summed, nothing else."""
+    import jax.numpy as jnp
+
+    table = jnp.swapaxes(mats[:, :3, :].reshape(mats.shape[0], 12), 0, 1)
+    total = 0.0
+    for k in range(joints.shape[1]):
+        for c in range(12):
+            total = total + table[c].at[joints[:, k]].get(mode="promise_in_bounds")
+    return total
+
+
+def stream_only(points, joints, weights, mats):
+    """Diagnostic: every input read once and a ``(V, 3)`` output written, no look-ups."""
+    s = sum(weights[:, k] + joints[:, k].astype(weights.dtype) for k in range(joints.shape[1]))
+    return points * s[:, None]
+
+
 def copy_bandwidth(nbytes: int) -> float:
     """Bytes per second of ``dst[:] = src`` (each byte read once, written once)
     on arrays of ``nbytes`` each, the best of many repetitions."""
@@ -79,6 +137,17 @@ def main():
 
     t_jax = _median_time(lambda: f(*args).block_until_ready())
     t_np = _median_time(lambda: numpy_lbs(points, joints, weights, mats), repeat=5, warmup=1)
+    others = {}
+    for name, fn, check in (("apply, then blend", apply_then_blend, True),
+                            ("jnp.take rows + einsum", take_rows, True),
+                            ("look-ups alone (diagnostic)", lookups_only, False),
+                            ("streaming alone (diagnostic)", stream_only, False)):
+        g = jax.jit(fn)
+        out = g(*args)
+        if check:
+            assert np.abs(np.asarray(out) - want).max() < 1e-4, name
+        others[name] = _median_time(lambda: g(*args).block_until_ready())
+    fusions = f.lower(*args).compile().as_text().split("ENTRY", 1)[1].count(" fusion(")
 
     moved = points.nbytes + joints.nbytes + weights.nbytes + want.astype(np.float32).nbytes
     bw_same = copy_bandwidth(moved // 2)   # read + write together = `moved` bytes
@@ -89,13 +158,21 @@ def main():
     print(f"LBS {V} vertices x {K} influences x {J} joints, float32, max |JAX - NumPy| = {err:.1e}")
     print(f"  JAX jit                 {t_jax * 1e3:8.2f} ms")
     print(f"  NumPy einsum            {t_np * 1e3:8.2f} ms   -> JAX is {t_np / t_jax:5.1f}x faster")
+    for name, t in others.items():
+        print(f"  {name:<29} {t * 1e3:8.2f} ms   ({t / t_jax:4.2f}x the library's time)")
+    print(f"  XLA: {fusions} fusions in the compiled library function (the (12, J) table, then "
+          f"one loop over the vertices with every look-up fused in)")
     print(f"  bytes skinning must move: {moved / 1e6:.1f} MB (points, joints, weights in; positions out)")
     print(f"  copy bandwidth, same-size set  {bw_same / 1e9:6.1f} GB/s -> bound {bound_same * 1e3:6.2f} ms, "
           f"JAX at {t_jax / bound_same:4.1f}x the bound")
     print(f"  copy bandwidth, 256 MiB (DRAM) {bw_dram / 1e9:6.1f} GB/s -> bound {bound_dram * 1e3:6.2f} ms, "
           f"JAX at {t_jax / bound_dram:4.1f}x the bound")
+    print(f"  what limits it: the look-ups alone take {others['look-ups alone (diagnostic)'] / t_jax:.0%} "
+          f"of the time ({others['look-ups alone (diagnostic)'] / (V * K * 12) * 1e9:.2f} ns per look-up), "
+          f"a pass with none {others['streaming alone (diagnostic)'] / bound_same:.1f}x the bound")
     return dict(jax_ms=t_jax * 1e3, numpy_ms=t_np * 1e3, speedup=t_np / t_jax,
-                bound_ratio=t_jax / bound_same, bound_ratio_dram=t_jax / bound_dram)
+                bound_ratio=t_jax / bound_same, bound_ratio_dram=t_jax / bound_dram,
+                **{k: v * 1e3 for k, v in others.items()})
 
 
 if __name__ == "__main__":
