@@ -5,9 +5,9 @@ coordinates for the corners of a mesh's polygons, seam (and poles) handled
 Students write, with NumPy (not toon3d.texture):
 ``cylindrical_uv(points, polygons)`` and ``spherical_uv(points, polygons)``,
 each returning ``(F, K, 2)`` corner uvs. References: toon3d.texture.uv in
-float64 (``cylindrical_uv`` / ``spherical_uv``, ``corner_uvs``, ``fix_seam``,
-``fix_poles``), and NumPy's complex ``angle`` and ``arcsin`` as independent
-oracles of the longitude and latitude.
+float64 (``cylindrical_uv`` / ``spherical_uv``, ``fix_seam``, ``fix_poles``,
+jit-compiled once per grading process), and NumPy's complex ``angle`` and
+``arcsin`` as independent oracles of the longitude and latitude.
 """
 
 from __future__ import annotations
@@ -28,13 +28,42 @@ checks = Checks("06-uv-mapping", forbid=("toon3d", "trimesh", "pyvista", "vtk", 
 
 # ---------------------------------------------------------------- references
 
-def _x64(fn):
-    """Run a reference in float64 (the grading process keeps JAX's float32 default)."""
-    @functools.wraps(fn)
-    def call(*args, **kwargs):
-        with jax.enable_x64(True):
-            return np.asarray(fn(*args, **kwargs))
-    return call
+# The references are toon3d.texture.uv's functions, jit-compiled in float64
+# once per grading process. Inputs are padded to a few fixed sizes (points
+# and polygons alike are independent of each other), so that the dozens of
+# random meshes, their variants and hypothesis' shrinking reuse a handful of
+# compiled functions instead of compiling every operation for every shape.
+
+def _bucket(n: int) -> int:
+    return max(256, 1 << (int(n) - 1).bit_length())
+
+
+def _pad(a, n):
+    a = np.asarray(a)
+    return np.concatenate([a, np.zeros((n - len(a),) + a.shape[1:], a.dtype)])
+
+
+@functools.cache
+def _compiled(name):
+    fn = {"cylinder": lambda p: tuv.cylindrical_uv(p, height=2.0),
+          "sphere": tuv.spherical_uv,
+          "seam": tuv.fix_seam,
+          "poles": tuv.fix_poles}[name]
+    return jax.jit(fn)
+
+
+def _run(name, *arrays):
+    """``_compiled(name)`` on ``arrays`` (same length, float64 or bool),
+    padded with zeros to a bucket, the padding cut off again."""
+    n = len(arrays[0])
+    padded = [_pad(a, _bucket(n)) for a in arrays]
+    with jax.enable_x64(True):
+        return np.asarray(_compiled(name)(*padded))[:n]
+
+
+def point_uv(points, kind):
+    """Per-point uv ``(N, 2)``: the cylinder (height 2 round y) or the sphere."""
+    return _run(kind, np.asarray(points, float))
 
 
 def _corners(point_uv, polygons):
@@ -42,12 +71,11 @@ def _corners(point_uv, polygons):
 
 
 def _seam(uv):
-    return np.asarray(tuv.fix_seam(np.asarray(uv, float)))
+    return _run("seam", np.asarray(uv, float))
 
 
-@_x64
 def cylinder_reference(points, polygons):
-    return _seam(_corners(tuv.cylindrical_uv(points, height=2.0), polygons))
+    return _seam(_corners(point_uv(points, "cylinder"), polygons))
 
 
 def _pole_mask(points, polygons):
@@ -55,10 +83,9 @@ def _pole_mask(points, polygons):
     return (p[..., 0] == 0) & (p[..., 2] == 0)
 
 
-@_x64
 def sphere_reference(points, polygons):
-    uv = _seam(_corners(tuv.spherical_uv(points), polygons))
-    return np.asarray(tuv.fix_poles(uv, _pole_mask(points, polygons)))
+    uv = _seam(_corners(point_uv(points, "sphere"), polygons))
+    return _run("poles", uv, _pole_mask(points, polygons))
 
 
 def longitude_oracle(points):
@@ -119,37 +146,27 @@ def _diagnose(got, candidates):
 
 
 def _variants(points, polygons, kind):
-    with jax.enable_x64(True):
-        return _variants64(points, polygons, kind)
-
-
-def _variants64(points, polygons, kind):
     p = np.asarray(points, float)
-    raw = _corners(tuv.cylindrical_uv(p, height=2.0) if kind == "cylinder" else
-                   tuv.spherical_uv(p), polygons)
+    raw = _corners(point_uv(p, kind), polygons)
     want = cylinder_reference(p, polygons) if kind == "cylinder" else sphere_reference(p, polygons)
     swapped = p[:, [2, 1, 0]]  # atan2(z, x): longitude measured from +x the other way
     mirrored = p * [-1, 1, 1]
     out = [(raw, "the seam is not handled: a polygon whose corners straddle u = 0 / 1 must "
                  "have its small u values moved up by 1"),
-           (_seam(_corners(np.asarray(tuv.cylindrical_uv(swapped, height=2.0)) if kind == "cylinder"
-                           else np.asarray(tuv.spherical_uv(swapped)), polygons)),
+           (_seam(_corners(point_uv(swapped, kind), polygons)),
             "u is measured from the wrong axis: u = 0.5 must face +z, so use atan2(x, z)"),
-           (_seam(_corners(np.asarray(tuv.cylindrical_uv(mirrored, height=2.0)) if kind == "cylinder"
-                           else np.asarray(tuv.spherical_uv(mirrored)), polygons)),
+           (_seam(_corners(point_uv(mirrored, kind), polygons)),
             "u runs the wrong way round: it must grow from +z towards +x"),
            (want * [1, -1] + [0, 1], "v is upside down: v = 0 is the bottom"),
            ]
     if kind == "cylinder":
         out.append((want * [1, 2] - [0, 1], "v must map y = -1 .. 1 onto 0 .. 1: v = (y + 1) / 2"))
     else:
-        out.append((_seam(_corners(tuv.spherical_uv(p), polygons)),
-                    "the poles are not handled: a corner at a pole takes the mean u of its "
-                    "polygon's other corners"))
+        out.append((_seam(raw), "the poles are not handled: a corner at a pole takes the mean u "
+                                "of its polygon's other corners"))
         r = np.linalg.norm(p, axis=1, keepdims=True)
-        lin = np.concatenate([np.asarray(tuv.spherical_uv(p))[:, :1], 0.5 + 0.5 * p[:, 1:2] / r], 1)
-        out.append((np.asarray(tuv.fix_poles(_seam(_corners(lin, polygons)),
-                                             _pole_mask(p, polygons))),
+        lin = np.concatenate([point_uv(p, "sphere")[:, :1], 0.5 + 0.5 * p[:, 1:2] / r], 1)
+        out.append((_run("poles", _seam(_corners(lin, polygons)), _pole_mask(p, polygons)),
                     "v must be the latitude, 0.5 + asin(y / |p|) / pi, not (y / |p| + 1) / 2"))
     return want, out
 
