@@ -99,11 +99,7 @@ class Mesh:
         """``(2F, 3)`` triangles, two per polygon, jittable: a triangle's second
         half is the degenerate ``a c c``, which has zero area, so it adds
         nothing to normals and covers no pixel."""
-        p = jnp.asarray(self.polygons)
-        d = jnp.where(p[:, 3] < 0, p[:, 2], p[:, 3])
-        first = p[:, :3]
-        second = jnp.stack([p[:, 0], p[:, 2], d], axis=-1)
-        return jnp.stack([first, second], axis=1).reshape(-1, 3)
+        return _triangles_padded(jnp.asarray(self.polygons))
 
     def triangle_uvs(self) -> np.ndarray:
         """``(T, 3, 2)`` the corner UVs of :meth:`triangles`. Not jittable."""
@@ -121,15 +117,11 @@ class Mesh:
         """``(F, 3)`` unit polygon normals. A quad's normal is the normalised
         sum of its two triangles' area vectors, which is exact for a planar
         quad and a sensible average for a slightly bent one."""
-        tri = self.triangles_padded()
-        p = jnp.asarray(self.points)
-        a, b, c = p[tri[:, 0]], p[tri[:, 1]], p[tri[:, 2]]
-        area = vec.cross(b - a, c - a).reshape(-1, 2, 3).sum(axis=1)
-        return vec.normalize(area)
+        return _face_normals(jnp.asarray(self.points), jnp.asarray(self.polygons))
 
     def vertex_normals(self):
         """``(N, 3)`` area-weighted point normals (book p. 7), for smooth shading."""
-        return vec.vertex_normals(self.points, self.triangles_padded())
+        return _vertex_normals(jnp.asarray(self.points), jnp.asarray(self.polygons))
 
     def bounds(self):
         """``(2, 3)``: the lowest and highest corner of the bounding box."""
@@ -177,6 +169,28 @@ class Mesh:
         for i, name in reversed(list(enumerate(names))):
             out[np.asarray(self.groups[name])] = i
         return out
+
+
+# Compiled once per mesh size: building a character asks for normals many
+# times, and op-by-op JAX would compile every operation for every size.
+
+def _triangles_padded(polygons):
+    d = jnp.where(polygons[:, 3] < 0, polygons[:, 2], polygons[:, 3])
+    second = jnp.stack([polygons[:, 0], polygons[:, 2], d], axis=-1)
+    return jnp.stack([polygons[:, :3], second], axis=1).reshape(-1, 3)
+
+
+@jax.jit
+def _face_normals(points, polygons):
+    tri = _triangles_padded(polygons)
+    a, b, c = points[tri[:, 0]], points[tri[:, 1]], points[tri[:, 2]]
+    area = vec.cross(b - a, c - a).reshape(-1, 2, 3).sum(axis=1)
+    return vec.normalize(area)
+
+
+@jax.jit
+def _vertex_normals(points, polygons):
+    return vec.vertex_normals(points, _triangles_padded(polygons))
 
 
 def from_polygons(points, polygons, *, uvs=None, polygon_surface=None, surfaces=None,

@@ -9,6 +9,9 @@ needs no image files it may not redistribute.
 
 from __future__ import annotations
 
+from functools import partial
+
+import jax
 import numpy as np
 
 from toon3d.texture import uv as tuv
@@ -49,7 +52,10 @@ def character_uvs(character, *, margin: float = 0.04):
     m = character.mesh
     pts = np.asarray(m.points, dtype=float)
     polys = np.asarray(m.polygons)
-    out = np.zeros((m.n_polygons, 4, 2))
+    # Every part's corners in its own cylinder frame, (side, along / length,
+    # front), so that one call of cylindrical_uv round y (front +z) maps them
+    # all: one shape to compute (and compile) instead of one per part.
+    local = np.zeros((m.n_polygons, 4, 3))
     for k, part in enumerate(character.parts):
         mine = np.flatnonzero(character.polygon_part == k)
         corners = pts[polys[mine]]  # (f, 4, 3)
@@ -59,10 +65,19 @@ def character_uvs(character, *, margin: float = 0.04):
         centre = corners.reshape(-1, 3).mean(0)
         centre = centre + ((lo + hi) / 2 - centre @ axis) * axis
         # Front for the limbs held out sideways: +z; the trunk and head face +z too.
-        uv = np.asarray(tuv.cylindrical_uv(corners, axis=axis, center=centre, height=hi - lo))
-        out[mine] = np.asarray(tuv.fix_seam(uv))
-    tiles = character.polygon_part
-    return np.asarray(tuv.pack_tiles(out, tiles, COLUMNS, ROWS, margin))
+        front, side, axis = tuv._frame(axis, (0.0, 0.0, 1.0))
+        d = corners - centre
+        local[mine] = np.stack([d @ side, (d @ axis) / (hi - lo), d @ front], axis=-1)
+    # The wrap stays eager: a corner exactly on a seam gets u = 0 or 1 by the
+    # last bit of atan2, and compiled code may round it the other way.
+    uv = tuv.cylindrical_uv(local, axis="y", height=1.0)
+    return np.asarray(_atlas(uv, np.asarray(character.polygon_part), margin=float(margin)))
+
+
+@partial(jax.jit, static_argnames="margin")
+def _atlas(uv, tiles, *, margin):
+    """Fix the seams and pack the tiles: compiled once, not op by op."""
+    return tuv.pack_tiles(tuv.fix_seam(uv), tiles, COLUMNS, ROWS, margin)
 
 
 def paint_character(character, size: int = 512, *, margin: float = 0.04) -> np.ndarray:

@@ -13,6 +13,9 @@ Jittable, with the image sizes static.
 
 from __future__ import annotations
 
+from functools import partial
+
+import jax
 import jax.numpy as jnp
 
 from toon3d.texture.sample import (level_of_detail, mipmap, sample_bilinear, sample_mipmap,
@@ -78,6 +81,15 @@ def shade_textured(fragments, triangles, triangle_uvs, inverse_depth, texture, *
     """
     if filter not in FILTERS:
         raise ValueError(f"filter must be one of {FILTERS}; got {filter!r}")
+    arrays = (fragments, triangles, triangle_uvs, inverse_depth, texture, pyramid, intensity,
+              background)
+    return _shade_textured(*jax.tree_util.tree_map(jnp.asarray, arrays), filter=filter)
+
+
+@partial(jax.jit, static_argnames="filter")
+def _shade_textured(fragments, triangles, triangle_uvs, inverse_depth, texture, pyramid,
+                    intensity, background, *, filter):
+    """:func:`shade_textured`, compiled once per image size and filter."""
     u, v = _pixel_uv(fragments, triangles, triangle_uvs, inverse_depth)
     uv = jnp.stack([u, v], axis=-1)
     covered = fragments.face >= 0
@@ -115,21 +127,33 @@ def render_mesh(mesh, texture, *, eye, target, size: int = 256, distance=None,
       max_faces_per_tile: accepted for earlier callers and ignored (the
         rasteriser no longer has a tile capacity).
     Returns:
-      ``(size, size, C)`` float image. Not jittable as a whole (the mesh's
-      triangulation is host data); jit a closure over it for speed.
+      ``(size, size, C)`` float image. The array work is compiled once per
+      image size and filter; the mesh's triangulation is host data, so to
+      jit a whole frame close over the mesh's polygons (as
+      ``benchmarks/bench_texture.py`` does).
     """
+    if filter not in FILTERS:
+        raise ValueError(f"filter must be one of {FILTERS}; got {filter!r}")
+    del max_faces_per_tile
+    d = 1.6 * size if distance is None else distance
+    return _render_mesh(jnp.asarray(mesh.points), jnp.asarray(mesh.triangles()),
+                        jnp.asarray(mesh.triangle_uvs()), jnp.asarray(texture), jnp.asarray(eye, float),
+                        jnp.asarray(target, float), jnp.asarray(light, float), ambient,
+                        jnp.asarray(background, float), size=int(size), distance=float(d),
+                        filter=filter)
+
+
+@partial(jax.jit, static_argnames=("size", "distance", "filter"))
+def _render_mesh(points, tri, tuv, texture, eye, target, light, ambient, background, *, size,
+                 distance, filter):
+    """:func:`render_mesh` on arrays, compiled once per image size and filter."""
     from toon3d import raster, transform, vec
 
-    tri, tuv = mesh.triangles(), mesh.triangle_uvs()
-    d = 1.6 * size if distance is None else distance
-    P = transform.perspective_matrix(d, size, size) @ transform.look_at(
-        jnp.asarray(eye, float), jnp.asarray(target, float))
-    s = transform.project(P, jnp.asarray(mesh.points))
+    P = transform.perspective_matrix(distance, size, size) @ transform.look_at(eye, target)
+    s = transform.project(P, points)
     # The z-buffer keeps the smallest depth: -1/depth is smallest for the nearest point.
-    del max_faces_per_tile
     frags = raster.rasterize(jnp.concatenate([s[:, :2], -s[:, 2:]], axis=1), tri, size, size)
-    lit = jnp.clip(vec.vertex_normals(mesh.points, tri) @ vec.normalize(jnp.asarray(light, float)),
-                   0.0, 1.0)
+    lit = jnp.clip(vec.vertex_normals(points, tri) @ vec.normalize(light), 0.0, 1.0)
     lit = ambient + (1.0 - ambient) * lit
     intensity = raster.shade_gouraud(frags, tri, lit[:, None], background=(0.0,))[..., 0]
     pyramid = mipmap(texture) if filter == "trilinear" else None

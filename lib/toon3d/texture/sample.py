@@ -18,6 +18,9 @@ with respect to uv is zero).
 
 from __future__ import annotations
 
+from functools import partial
+
+import jax
 import jax.numpy as jnp
 import numpy as np
 
@@ -32,6 +35,11 @@ def _image(image):
         raise ValueError(f"image must have shape (H, W, C); got {image.shape} "
                          "(toon3d.texture.to_float makes one from read_image's pixels)")
     return image
+
+
+def _check_wrap(wrap):
+    if wrap not in WRAPS:
+        raise ValueError(f"wrap must be one of {WRAPS}; got {wrap!r}")
 
 
 def _wrap(i, n, wrap):
@@ -58,6 +66,12 @@ def sample_nearest(image, uv, wrap: str = "repeat"):
     Returns:
       ``(..., C)``.
     """
+    _check_wrap(wrap)
+    return _sample_nearest(as_float(image, "image"), as_float(uv, "uv"), wrap=wrap)
+
+
+@partial(jax.jit, static_argnames="wrap")
+def _sample_nearest(image, uv, *, wrap):
     image = _image(image)
     h, w = image.shape[:2]
     x, y = texel_coordinates(uv, h, w)
@@ -72,6 +86,12 @@ def sample_bilinear(image, uv, wrap: str = "repeat"):
     With ``fx, fy`` the fractional position between the centres,
     ``c = (1-fy)((1-fx) c00 + fx c01) + fy((1-fx) c10 + fx c11)``.
     """
+    _check_wrap(wrap)
+    return _sample_bilinear(as_float(image, "image"), as_float(uv, "uv"), wrap=wrap)
+
+
+@partial(jax.jit, static_argnames="wrap")
+def _sample_bilinear(image, uv, *, wrap):
     image = _image(image)
     h, w, c = image.shape
     uv = trailing(uv, (2,), "uv")
@@ -137,6 +157,11 @@ def mipmap(image, levels: int | None = None) -> tuple:
       a tuple of ``(H_k, W_k, C)`` arrays, ``H_k = ceil(H / 2^k)``.
     """
     image = _image(image)
+    return _mipmap(image, levels=levels)
+
+
+@partial(jax.jit, static_argnames="levels")
+def _mipmap(image, *, levels):
     n = levels if levels is not None else 1 + int(np.ceil(np.log2(max(image.shape[:2]))))
     out = [image]
     for _ in range(n - 1):
@@ -174,6 +199,13 @@ def sample_mipmap(pyramid, uv, lod, wrap: str = "repeat"):
     Returns:
       ``(..., C)``; differentiable in uv, lod (between levels) and the pyramid.
     """
+    _check_wrap(wrap)
+    return _sample_mipmap(tuple(_image(level) for level in pyramid), as_float(uv, "uv"),
+                          as_float(lod, "lod"), wrap=wrap)
+
+
+@partial(jax.jit, static_argnames="wrap")
+def _sample_mipmap(pyramid, uv, lod, *, wrap):
     uv = trailing(uv, (2,), "uv")
     n = len(pyramid)
     lod = jnp.clip(as_float(lod, "lod"), 0.0, n - 1.0)
