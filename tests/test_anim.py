@@ -347,11 +347,12 @@ def walk():
 
 
 def test_cyclic_loop_is_continuous_in_value_and_velocity(walk):
-    root = lambda t: anim.pose(walk, t)[1] - t * walk.velocity  # noqa: E731
-    rots = lambda t: anim.pose(walk, t)[0]  # noqa: E731
-    for fn in (root, rots):
-        value, velocity = anim.seam_jump(fn, walk.period)
-        assert value < 1e-5 and velocity < 1e-4
+    def loop(t):  # the looping root (drift removed) and every joint rotation
+        rot, root = anim.pose(walk, t)
+        return jnp.concatenate([jnp.ravel(root - t * walk.velocity), jnp.ravel(rot)])
+
+    value, velocity = anim.seam_jump(loop, walk.period)
+    assert value < 1e-5 and velocity < 1e-4
 
 
 def test_naive_loop_jerks_at_the_seam(walk):

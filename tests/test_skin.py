@@ -154,37 +154,52 @@ def test_lbs_vmaps_over_poses(box):
                                                               s[2]), atol=1e-14)
 
 
-def _skinned_energy(character, r):
-    s = skin.skinning_matrices(character.skeleton, skin.rotations_from_vectors(r))
-    v = skin.linear_blend_skin(character.points, character.joints, character.weights, s)
-    return jnp.sum((v - character.points) ** 2 * jnp.array([1.0, 2.0, 3.0])[None])
+def _skinned(skeleton, points, joints, weights, r):
+    s = skin.skinning_matrices(skeleton, skin.rotations_from_vectors(r))
+    return skin.linear_blend_skin(points, joints, weights, s)
+
+
+@jax.jit
+def _energies_and_grads(skeleton, points, joints, weights, r, h, d):
+    """At pose ``r``, for a weighted skinned energy ``E`` (zero, and flat, at
+    the bind pose) and the skinned points' total height ``H``: the gradients
+    of ``E`` and of ``E + H``, and ``(E, H)`` at ``r +- h d`` for central
+    differences. One compiled function serves both gradient tests."""
+    def energy(r):
+        v = _skinned(skeleton, points, joints, weights, r)
+        return jnp.sum((v - points) ** 2 * jnp.array([1.0, 2.0, 3.0])[None])
+
+    def height(r):
+        return jnp.sum(_skinned(skeleton, points, joints, weights, r)[:, 2])
+
+    def both(r):
+        return jnp.stack([energy(r), height(r)])
+
+    g_energy, g_height = jax.jacrev(both)(r)  # one reverse pass for both gradients
+    up, down = jax.vmap(both)(jnp.stack([r + h * d, r - h * d]))
+    return g_energy, g_energy + g_height, up, down
 
 
 def test_grad_wrt_joint_angles_is_finite_at_the_bind_pose(box):
     """Rotation vectors through the exponential map: the gradient at zero
     angle exists and matches central differences."""
     r0 = jnp.zeros((box.skeleton.n_joints, 3))
-    g = jax.grad(lambda r: _skinned_energy(box, r) + jnp.sum(
-        skin.linear_blend_skin(box.points, box.joints, box.weights, skin.skinning_matrices(
-            box.skeleton, skin.rotations_from_vectors(r)))[:, 2]))(r0)
-    assert np.all(np.isfinite(g))
-    f = lambda r: float(jnp.sum(skin.linear_blend_skin(  # noqa: E731
-        box.points, box.joints, box.weights,
-        skin.skinning_matrices(box.skeleton, skin.rotations_from_vectors(r)))[:, 2]))
     h, j = 1e-6, box.skeleton.index("l_shin")
-    e = np.zeros((13, 3))
-    e[j, 0] = h
-    numeric = (f(r0 + e) - f(r0 - e)) / (2 * h)
+    e = jnp.zeros((13, 3)).at[j, 0].set(1.0)
+    _, g, (e_up, h_up), (e_down, h_down) = _energies_and_grads(
+        box.skeleton, box.points, box.joints, box.weights, r0, h, e)
+    assert np.all(np.isfinite(g))
+    numeric = ((e_up + h_up) - (e_down + h_down)) / (2 * h)
     np.testing.assert_allclose(g[j, 0], numeric, rtol=1e-6, atol=1e-8)
 
 
 def test_grad_wrt_angles_matches_finite_differences_in_a_pose(box):
     r = _random_pose(box.skeleton, 5, 0.5)
-    g = jax.grad(lambda r: _skinned_energy(box, r))(r)
-    rng = np.random.default_rng(0)
-    d = jnp.asarray(rng.normal(size=r.shape))
+    d = jnp.asarray(np.random.default_rng(0).normal(size=r.shape))
     h = 1e-6
-    numeric = (_skinned_energy(box, r + h * d) - _skinned_energy(box, r - h * d)) / (2 * h)
+    g, _, (up, _), (down, _) = _energies_and_grads(box.skeleton, box.points, box.joints,
+                                                   box.weights, r, h, d)
+    numeric = (up - down) / (2 * h)
     np.testing.assert_allclose(jnp.sum(g * d), numeric, rtol=1e-6)
 
 

@@ -13,7 +13,7 @@
 #   descent** (optax), **Gauss–Newton / Levenberg–Marquardt** and **damped least squares**, with
 #   Jacobians from `jax.jacfwd`;
 # - compare them with the geometric classics, **CCD** and **FABRIK**, on one target and on
-#   thousands at once with `vmap`;
+#   many, one at a time and all at once with `vmap`;
 # - add **joint limits**, and parametrise joints so that values and gradients stay finite at zero
 #   angle;
 # - solve a leg exactly with the **analytic two-bone** formula and **plant the feet** over the
@@ -47,7 +47,7 @@ np.set_printoptions(precision=4, suppress=True)
 # | joint parameters | $\boldsymbol\theta$ (angles, or rotation vectors) | `Chain.param_shape` |
 # | forward kinematics | $\mathbf p_{i+1} = \mathbf p_i + (\mathbf R_0\cdots\mathbf R_i)\,\mathbf o_i$ (9.1), effector $\mathbf f(\boldsymbol\theta) = \mathbf p_L$ | `ik.forward`, `ik.end_effector` |
 # | residual | $\mathbf r(\boldsymbol\theta) = \mathbf f(\boldsymbol\theta) - \mathbf g$ for a goal $\mathbf g$ | |
-# | Jacobian | $\mathbf J = \partial\mathbf f/\partial\boldsymbol\theta$ | `jax.jacfwd` |
+# | Jacobian | $\mathbf J = \partial\mathbf f/\partial\boldsymbol\theta$ | `jax.jacfwd`, `ik.effector_jacobian` |
 # | Levenberg–Marquardt step | $(\mathbf J^\top\mathbf J + \lambda\mathbf D)\,\Delta\boldsymbol\theta = -\mathbf J^\top\mathbf r$ (9.2) | `ik.levenberg_marquardt` |
 # | damped least squares step | $\Delta\boldsymbol\theta = \mathbf J^\top(\mathbf J\mathbf J^\top + \lambda^2\mathbf I)^{-1}(\mathbf g - \mathbf f)$ (9.3) | `ik.damped_least_squares` |
 # | foot slip | ground distance an ankle travels while its foot is down | `ik.foot_slip` |
@@ -110,11 +110,11 @@ fk = lambda x: ik.end_effector(chain, x)  # noqa: E731
 goal = jnp.array([0.35, 0.6, 0.0])
 x0 = jnp.full(10, 0.1)
 tol = 1e-3 * float(chain.reach)
-solvers = {"Adam (optax)": lambda: ik.gradient_descent(fk, goal, x0, tol=tol, max_iters=3000),
-           "Gauss-Newton": lambda: ik.gauss_newton(fk, goal, x0, tol=tol),
-           "Levenberg-Marquardt": lambda: ik.levenberg_marquardt(fk, goal, x0, tol=tol),
-           "damped least squares": lambda: ik.damped_least_squares(fk, goal, x0, tol=tol)}
-results = {name: jax.jit(f)() for name, f in solvers.items()}
+solvers = {"Adam (optax)": jax.jit(lambda g: ik.gradient_descent(fk, g, x0, tol=tol, max_iters=3000)),
+           "Gauss-Newton": jax.jit(lambda g: ik.gauss_newton(fk, g, x0, tol=tol)),
+           "Levenberg-Marquardt": jax.jit(lambda g: ik.levenberg_marquardt(fk, g, x0, tol=tol)),
+           "damped least squares": jax.jit(lambda g: ik.damped_least_squares(fk, g, x0, tol=tol))}
+results = {name: solve(goal) for name, solve in solvers.items()}  # each compiled once, reused below
 for name, r in results.items():
     print(f"{name:>22}: {int(r.iterations):4d} iterations, error {float(r.error):.1e}")
 
@@ -126,6 +126,19 @@ va.chains([ik.forward(chain, r.x) for r in results.values()], goal, labels=list(
 # They find different poses: a 10-link arm has many ways to reach one point, and each method
 # walks to the one nearest its own path from the start.
 #
+# **The Jacobian in closed form.** `jax.jacfwd` pushes one tangent through the forward kinematics
+# per parameter. For a chain the columns are also known geometrically: turning joint $i$ by a small
+# angle about its world axis $\mathbf w_i$ moves the effector by $\mathbf w_i \times (\mathbf f -
+# \mathbf p_i)$ — all of them from one forward pass. `ik.effector_jacobian` computes them (for ball
+# joints through the derivative of the exponential map) and must agree with `jax.jacfwd` of the
+# same function:
+
+# %%
+e, J_closed = ik.effector_jacobian(chain, x0)
+J_auto = jax.jacfwd(fk)(x0)
+print("effector", e, " largest difference from jax.jacfwd:", float(jnp.max(jnp.abs(J_closed - J_auto))))
+
+# %% [markdown]
 # ## 4. The baselines: CCD and FABRIK
 #
 # **CCD** visits the joints from the last to the first and turns each so the effector points at
@@ -144,37 +157,48 @@ va.chains(steps, goal, labels=["start"] + [f"joint {i} turned" for i in range(le
           title="one CCD sweep");
 
 # %%
-ccd = jax.jit(lambda: ik.solve_ccd(chain, goal, x0, tol=tol, max_iters=500))()
-fab = jax.jit(lambda: ik.fabrik(ik.forward(chain, x0), goal, tol=tol))()
+p0 = ik.forward(chain, x0)
+solvers["CCD"] = jax.jit(lambda g: ik.solve_ccd(chain, g, x0, tol=tol, max_iters=500))
+solvers["FABRIK"] = jax.jit(lambda g: ik.fabrik(p0, g, tol=tol))
+ccd, fab = solvers["CCD"](goal), solvers["FABRIK"](goal)
 print(f"CCD: {int(ccd.iterations)} sweeps, error {float(ccd.error):.1e};  "
       f"FABRIK: {int(fab.iterations)} iterations, error {float(fab.error):.1e}")
 
 # %% [markdown]
-# ## 5. Thousands of targets at once
+# ## 5. Many targets, one at a time and all at once
 #
-# Every solver is one item, a `lax.while_loop`; `vmap` solves a batch. Reachable goals come from
-# random poses. Iterations are not equal work — an LM iteration is a Jacobian and a 10×10 solve,
-# a CCD iteration a sweep over all joints — so time them too (the benchmark `bench_ik` does this
-# at 10 000 goals):
+# Reachable goals come from random poses. Iterations are not equal work — an LM iteration is a
+# Jacobian and a small solve, a CCD iteration a sweep over all joints — so time them too. First
+# one goal at a time, with the six solvers already compiled above (a new goal is new data, not a
+# new compilation):
 
 # %%
 params = ik.random_params(chain, jax.random.PRNGKey(0), 200, scale=0.6)
 goals = jax.vmap(fk)(params)
-p0 = ik.forward(chain, x0)
-methods = {"adam": lambda g: ik.gradient_descent(fk, g, x0, tol=tol, max_iters=3000),
-           "gauss-newton": lambda g: ik.gauss_newton(fk, g, x0, tol=tol),
-           "lm": lambda g: ik.levenberg_marquardt(fk, g, x0, tol=tol),
-           "dls": lambda g: ik.damped_least_squares(fk, g, x0, tol=tol),
-           "ccd": lambda g: ik.solve_ccd(chain, g, x0, tol=tol, max_iters=200),
-           "fabrik": lambda g: ik.fabrik(p0, g, tol=tol)}
-for name, m in methods.items():
-    solve = jax.jit(jax.vmap(m))
-    jax.block_until_ready(solve(goals))
+for name, solve in solvers.items():
     start = time.perf_counter()
-    r = jax.block_until_ready(solve(goals))
-    took = time.perf_counter() - start
-    print(f"{name:>12}: median {np.median(r.iterations):5.1f} iterations, "
-          f"{np.mean(np.asarray(r.error) <= tol) * 100:5.1f}% converged, {took / len(goals) * 1e6:7.1f} µs per goal")
+    r = [solve(g) for g in goals]
+    took = (time.perf_counter() - start) / len(goals)
+    its, errors = np.array([int(x.iterations) for x in r]), np.array([float(x.error) for x in r])
+    print(f"{name:>22}: median {np.median(its):5.1f} iterations, "
+          f"{np.mean(errors <= tol) * 100:5.1f}% converged, {took * 1e6:6.0f} µs per goal")
+
+# %% [markdown]
+# Every solver is one item, a `lax.while_loop`, so `jax.vmap` turns it into one loop over the whole
+# batch: every operation in it works on all goals at once, and the loop runs until the slowest
+# goal stops. With the closed-form Jacobian, Levenberg–Marquardt on all 200 goals at once (the
+# benchmark `bench_ik` does 10 000 in about a tenth of a second):
+
+# %%
+batch = jax.jit(jax.vmap(lambda g: ik.levenberg_marquardt(
+    fk, g, x0, tol=tol, value_and_jacobian=lambda x: ik.effector_jacobian(chain, x))))
+r = jax.block_until_ready(batch(goals))
+start = time.perf_counter()
+r = jax.block_until_ready(batch(goals))
+took = (time.perf_counter() - start) / len(goals)
+print(f"LM, closed-form Jacobian, vmap: median {np.median(r.iterations):.1f} iterations, largest "
+      f"{int(np.max(r.iterations))}, {np.mean(np.asarray(r.error) <= tol) * 100:.1f}% converged, "
+      f"{took * 1e6:.1f} µs per goal")
 
 # %% [markdown]
 # ## 6. Joint limits
@@ -187,7 +211,7 @@ for name, m in methods.items():
 stiff = ik.planar_chain(10, 1.0, limit=0.3)
 fk_s = lambda x: ik.end_effector(stiff, x)  # noqa: E731
 goal_s = jnp.array([-0.1, 0.5, 0.0])
-free = jax.jit(lambda: ik.levenberg_marquardt(fk, goal_s, x0, tol=tol))()
+free = solvers["Levenberg-Marquardt"](goal_s)  # the arm without limits, compiled above
 limited = jax.jit(lambda: ik.levenberg_marquardt(fk_s, goal_s, x0, tol=tol, lower=stiff.lower,
                                                  upper=stiff.upper))()
 print(f"free:    largest angle {float(jnp.max(jnp.abs(free.x))):.2f} rad, error {float(free.error):.1e}")
@@ -273,7 +297,8 @@ ax.plot(cup[0], cup[1], "r*", ms=14);
 # - A keyed walk **slides its feet**; IK anchors a part of the character while the rest animates.
 # - IK is **least squares** on the forward kinematics. From one JAX function: gradient descent
 #   (optax, many cheap steps), Gauss–Newton and **Levenberg–Marquardt** (9.2) and **damped least
-#   squares** (9.3) with `jax.jacfwd` Jacobians — a handful of steps each.
+#   squares** (9.3) with `jax.jacfwd` Jacobians — a handful of steps each. The chain's geometric
+#   Jacobian gives the same columns from one forward pass.
 # - **CCD** and **FABRIK** need no derivatives and are easy to limit joint by joint.
 # - Parametrise joints by the **exponential map** so values and gradients are finite at zero angle.
 # - **Joint limits** project each step into a box.

@@ -92,10 +92,12 @@ def seam_jump(fn, period, eps: float = 1e-7):
     from the right at ``0`` (velocities by forward-mode autodiff)."""
     period = float(period)
     left, right = period * (1 - eps), period * eps
-    f = jax.jit(lambda x: jnp.ravel(fn(x)))
-    df = jax.jit(jax.jacfwd(f))
-    both = jnp.asarray([left, right])
-    values, rates = jax.vmap(f)(both), jax.vmap(df)(both)
+
+    @jax.jit
+    def value_and_rate(x):  # one compiled function: the value and d/dt by one jvp
+        return jax.vmap(lambda x: jax.jvp(lambda x: jnp.ravel(fn(x)), (x,), (jnp.ones_like(x),)))(x)
+
+    values, rates = value_and_rate(jnp.asarray([left, right]))
     return jnp.max(jnp.abs(values[0] - values[1])), jnp.max(jnp.abs(rates[0] - rates[1]))
 
 

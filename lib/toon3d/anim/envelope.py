@@ -63,7 +63,9 @@ class Envelope:
       shapes: ``(N,)`` int, the shape of the span *ending* at each key.
       tcb: ``(N, 3)`` tension, continuity, bias.
       params: ``(N, 4)`` Hermite/Bézier tangents or Bézier-2D handles.
-      pre, post: behaviours before the first and after the last key (static).
+      pre, post: behaviours before the first and after the last key (int
+        codes; data, not static, so one compiled :func:`evaluate` serves
+        every behaviour).
     """
 
     times: jax.Array
@@ -71,8 +73,8 @@ class Envelope:
     shapes: jax.Array
     tcb: jax.Array
     params: jax.Array
-    pre: int = dataclasses.field(default=CONSTANT, metadata=dict(static=True))
-    post: int = dataclasses.field(default=CONSTANT, metadata=dict(static=True))
+    pre: jax.Array = CONSTANT
+    post: jax.Array = CONSTANT
 
     @property
     def n_keys(self) -> int:
@@ -116,7 +118,7 @@ def make_envelope(times, values, shape="tcb", tcb=None, params=None, pre="consta
     params = jnp.zeros((n, 4), times.dtype) if params is None else jnp.broadcast_to(
         as_float(params, "params"), (n, 4))
     return Envelope(times, values, jnp.asarray(codes, dtype=jnp.int32), tcb, params,
-                    _behaviour(pre), _behaviour(post))
+                    jnp.asarray(_behaviour(pre), jnp.int32), jnp.asarray(_behaviour(post), jnp.int32))
 
 
 # --- layer 1: the SDK's algorithm, one time at a time ---
@@ -146,6 +148,7 @@ class _Keys:
         self.shape = [int(x) for x in np.asarray(env.shapes)]
         self.tcb = np.asarray(env.tcb, dtype=float).tolist()
         self.p = np.asarray(env.params, dtype=float).tolist()
+        self.pre, self.post = int(env.pre), int(env.post)
         self.n = len(self.t)
 
 
@@ -232,7 +235,7 @@ def evaluate_scalar(env: Envelope, time: float) -> float:
         return k.v[0]
     time, offset = float(time), 0.0
     first, last = k.t[0], k.t[-1]
-    for outside, behaviour in ((time < first, env.pre), (time > last, env.post)):
+    for outside, behaviour in ((time < first, k.pre), (time > last, k.post)):
         if not outside:
             continue
         if behaviour == RESET:
@@ -374,15 +377,16 @@ def evaluate(env: Envelope, time):
     first, last = t[0], t[-1]
     out_all, in_all = span_tangents(env)
 
+    # The behaviours are data: every one is computed and the right one
+    # selected, so one compiled function serves them all.
     def behave(mask, behaviour, time, offset):
-        if behaviour in (RESET, CONSTANT, LINEAR_BEHAVIOUR):
-            return time, offset  # values handled after the span lookup
+        # reset, constant and linear keep the time; their values are set after the lookup
         wrapped, cycles = _wrap(time, first, last)
-        if behaviour == OSCILLATE:
-            wrapped = jnp.where(jnp.mod(cycles, 2) == 1, first + last - wrapped, wrapped)
-        if behaviour == OFFSET:
-            offset = jnp.where(mask, cycles * (v[-1] - v[0]), offset)
-        return jnp.where(mask, wrapped, time), offset
+        mirrored = (behaviour == OSCILLATE) & (jnp.mod(cycles, 2) == 1)
+        wrapped = jnp.where(mirrored, first + last - wrapped, wrapped)
+        offset = jnp.where(mask & (behaviour == OFFSET), cycles * (v[-1] - v[0]), offset)
+        repeats = (behaviour == REPEAT) | (behaviour == OSCILLATE) | (behaviour == OFFSET)
+        return jnp.where(mask & repeats, wrapped, time), offset
 
     before, after = time < first, time > last
     mapped, offset = behave(before, env.pre, time, jnp.zeros_like(time))
@@ -402,14 +406,11 @@ def evaluate(env: Envelope, time):
     value = jnp.where(mapped == t1, v1, jnp.where(mapped == t0, v0, value)) + offset
 
     for mask, behaviour, end in ((before, env.pre, 0), (after, env.post, -1)):
-        if behaviour == RESET:
-            value = jnp.where(mask, 0.0, value)
-        elif behaviour == CONSTANT:
-            value = jnp.where(mask, v[end], value)
-        elif behaviour == LINEAR_BEHAVIOUR:
-            slope = (out_all[0] / (t[1] - t[0]) if end == 0
-                     else in_all[-1] / (t[-1] - t[-2]))
-            value = jnp.where(mask, slope * (time - t[end]) + v[end], value)
+        slope = out_all[0] / (t[1] - t[0]) if end == 0 else in_all[-1] / (t[-1] - t[-2])
+        value = jnp.select([mask & (behaviour == RESET), mask & (behaviour == CONSTANT),
+                            mask & (behaviour == LINEAR_BEHAVIOUR)],
+                           [jnp.zeros_like(value), jnp.broadcast_to(v[end], value.shape),
+                            slope * (time - t[end]) + v[end]], value)
     return value
 
 

@@ -107,13 +107,16 @@ def plant_feet(skeleton: Skeleton, action: Action, times, stance: float = 0.55,
     ankle is pinned where it was at its heel strike for the whole stance.
     Jitted per frame with ``jax.vmap``."""
     times = jnp.asarray(times)
-    rot, root = pose(action, times)
-    before = ankle_positions(skeleton, rot, root, names)
+    n = times.shape[0]
     period = action.period
     phases = jnp.stack([times / period, times / period - 0.5], axis=1)  # left, right
     strike_times = jnp.floor(phases) * period + jnp.array([0.0, 0.5])[None] * period
-    strike_rot, strike_root = pose(action, strike_times)
-    strike_ankles = ankle_positions(skeleton, strike_rot, strike_root, names)  # (T, 2, 2, 3)
+    # The frames and the heel strikes posed together: one pose and one FK in
+    # the compiled function instead of two of each.
+    rot_all, root_all = pose(action, jnp.concatenate([times, strike_times.reshape(-1)]))
+    ankles_all = ankle_positions(skeleton, rot_all, root_all, names)
+    rot, root, before = rot_all[:n], root_all[:n], ankles_all[:n]
+    strike_ankles = ankles_all[n:].reshape(n, 2, 2, 3)  # (T, strike of l/r, ankle l/r, 3)
     targets = jnp.stack([strike_ankles[:, 0, 0], strike_ankles[:, 1, 1]], axis=1)
     stance_now = jnp.stack([stance_mask(times / period, "l", stance),
                             stance_mask(times / period, "r", stance)], axis=1)
