@@ -286,16 +286,22 @@ def silhouette_loss(image, target) -> jax.Array:
     return jnp.mean((image - target) ** 2)
 
 
-@jax.jit
-def _fit_step(xy, z, state, cand, target, faces, colours, learning_rate, params):
+@partial(jax.jit, static_argnames=("height", "width", "k", "capacity"))
+def _fit_step(xy, z, state, target, faces, colours, learning_rate, params, radius, *, height,
+              width, k, capacity):
+    """One step of :func:`fit_vertices`, the hard stage included (one compiled
+    call per step). Also returns what the two fixed-size buffers needed."""
     import optax
+
+    cand, tile_needed, pixel_needed = _candidates(xy, z, faces, radius, height=height, width=width,
+                                                  k=k, tile=16, capacity=capacity)
 
     def loss_fn(xy):
         return silhouette_loss(_soft_core(xy, z, faces, colours, cand, params), target)
 
     loss, g = jax.value_and_grad(loss_fn)(xy)
     updates, state = optax.adam(learning_rate).update(g, state, xy)
-    return optax.apply_updates(xy, updates), state, loss
+    return optax.apply_updates(xy, updates), state, loss, tile_needed, pixel_needed
 
 
 def fit_vertices(target, vertices, faces, face_colours, *, steps: int = 200,
@@ -332,8 +338,14 @@ def fit_vertices(target, vertices, faces, face_colours, *, steps: int = 200,
     state = optax.adam(learning_rate).init(xy)
     losses = []
     for _ in range(steps):
-        cand = soft_candidates(jnp.concatenate([xy, z[:, None]], 1), faces, height, width,
-                               sigma=sigma, k=k, max_faces_per_tile=max_faces_per_tile)
-        xy, state, loss = _fit_step(xy, z, state, cand, target, faces, colours, lr, params)
+        xy, state, loss, tile_needed, pixel_needed = _fit_step(
+            xy, z, state, target, faces, colours, lr, params, cutoff_radius(sigma), height=height,
+            width=width, k=int(k), capacity=int(max_faces_per_tile))
+        # Checked at every step, before its result is used for the next.
+        binning.report_overflow(tile_needed, int(max_faces_per_tile),
+                                what="soft_candidates: a tile's face list",
+                                option="max_faces_per_tile")
+        binning.report_overflow(pixel_needed, int(k), what="soft_candidates: a pixel's top-K faces",
+                                option="k")
         losses.append(loss)
     return xy, np.asarray(jnp.stack(losses))

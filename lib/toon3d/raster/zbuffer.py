@@ -180,13 +180,16 @@ def _visible(xy, z, faces, *, height, width, cull_backfaces):
     kx, ky = k % BLOCK, k // BLOCK
     npix = height * width
     chunk = _chunk(height, width)
+    # Which face owns each block: comparing with every face's end is cheap for
+    # a few hundred faces (and compiles faster); a binary search beyond.
+    search = "compare_all" if n <= 1024 else "scan_unrolled"
 
     def candidates(i):
         """The pixels of blocks ``i * chunk ...`` that their faces cover, as
         ``(pixel, depth, face)``, each ``(chunk, 64)``; uncovered slots get
         pixel ``npix``."""
         j = i * chunk + jnp.arange(chunk, dtype=jnp.int32)      # block numbers
-        f = jnp.minimum(jnp.searchsorted(end, j, side="right", method="scan_unrolled"), n - 1)
+        f = jnp.minimum(jnp.searchsorted(end, j, side="right", method=search), n - 1)
         it, ft = itab[f], ftab[f]
         r = j - it[:, 5]
         by = r // it[:, 4]
@@ -310,8 +313,21 @@ def rasterize(vertices, faces, height: int, width: int, *, cull_backfaces: bool 
     del tile, max_faces_per_tile
     xy, z = _vertices(vertices)
     faces = _faces(faces, xy.shape[0])
-    return _rasterize(xy, z.astype(xy.dtype), faces, height=int(height), width=int(width),
+    z = z.astype(xy.dtype)
+    if faces.shape[0]:
+        # Pad to power-of-two counts (zero vertices, degenerate faces that
+        # cover nothing), so that scenes of similar size share one compiled
+        # rasteriser instead of compiling one each.
+        nv, nf = _bucket(xy.shape[0]), _bucket(faces.shape[0])
+        xy = jnp.concatenate([xy, jnp.zeros((nv - xy.shape[0], 2), xy.dtype)])
+        z = jnp.concatenate([z, jnp.zeros(nv - z.shape[0], z.dtype)])
+        faces = jnp.concatenate([faces, jnp.zeros((nf - faces.shape[0], 3), faces.dtype)])
+    return _rasterize(xy, z, faces, height=int(height), width=int(width),
                       cull_backfaces=bool(cull_backfaces))
+
+
+def _bucket(n: int) -> int:
+    return max(16, 1 << (int(n) - 1).bit_length())
 
 
 def coverage(vertices, faces, height: int, width: int, **kw) -> jax.Array:
