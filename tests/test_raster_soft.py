@@ -136,9 +136,8 @@ def test_fit_recovers_a_triangle():
     cand = soft.soft_candidates(true, f, 32, 32, sigma=1.0, k=4)
     target = soft.soft_rasterize(true, f, col, cand, sigma=1.0)
     start = true + jnp.array([[3.0, -2.0], [-3.0, 3.0], [2.0, -3.0]])
-    # One face: a tile capacity of 8 is plenty (an overflow would raise).
     xy, losses = soft.fit_vertices(target, start, f, col, steps=120, learning_rate=0.3,
-                                   sigma=1.0, k=4, max_faces_per_tile=8)
+                                   sigma=1.0, k=4)
     assert losses[-1] < 1e-3 * losses[0]
     np.testing.assert_allclose(xy, true, atol=0.05)
 
@@ -153,6 +152,6 @@ def test_fit_recovers_a_small_mesh():
     target = soft.soft_rasterize(true, f, col, cand, sigma=1.0, gamma=0.05)
     start = true + jnp.array([[2.0, -1.0], [-2.0, 2.0], [1.5, -2.0], [-1.0, -1.5], [2.5, -2.5]])
     xy, losses = soft.fit_vertices(target, start, f, col, steps=200, learning_rate=0.25,
-                                   sigma=1.0, gamma=0.05, k=8, max_faces_per_tile=8)
+                                   sigma=1.0, gamma=0.05, k=8)
     assert losses[-1] < 1e-2 * losses[0]
     np.testing.assert_allclose(xy, true, atol=0.25)

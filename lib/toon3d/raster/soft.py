@@ -306,8 +306,8 @@ def _fit_step(xy, z, state, target, faces, colours, learning_rate, params, radiu
 
 def fit_vertices(target, vertices, faces, face_colours, *, steps: int = 200,
                  learning_rate: float = 0.5, sigma: float = 1.0, gamma: float = 1e-4,
-                 k: int = 16, max_faces_per_tile: int = 64, background=(0.0, 0.0, 0.0),
-                 depth_range=None):
+                 k: int = 16, max_faces_per_tile: int | None = None,
+                 background=(0.0, 0.0, 0.0), depth_range=None):
     """Recover screen vertex positions from a target image by gradient descent
     (Adam, optax) through :func:`soft_rasterize`.
 
@@ -320,6 +320,9 @@ def fit_vertices(target, vertices, faces, face_colours, *, steps: int = 200,
       target: ``(H, W, 4)`` RGBA image to match.
       vertices: ``(V, 2|3)`` starting guess; faces ``(F, 3)``; face_colours
         ``(F, 3)``.
+      max_faces_per_tile: the hard stage's tile capacity; default 64, or the
+        number of faces (rounded up to 8) when that is smaller: then no tile
+        can overflow however the vertices move.
 
     Returns:
       ``(xy, losses)``: the final ``(V, 2)`` positions and the loss per step.
@@ -331,6 +334,8 @@ def fit_vertices(target, vertices, faces, face_colours, *, steps: int = 200,
     v = jnp.asarray(vertices, dtype=target.dtype)
     xy, z = v[:, :2], (v[:, 2] if v.shape[1] == 3 else jnp.zeros(v.shape[0], v.dtype))
     faces = _faces(faces, v.shape[0])
+    if max_faces_per_tile is None:
+        max_faces_per_tile = min(64, binning.capacity_for(faces.shape[0]))
     colours = _check_colours(jnp.asarray(face_colours, target.dtype), faces.shape[0])
     params = _params(z, target.dtype, sigma=sigma, gamma=gamma, background=background,
                      depth_range=depth_range, eps=1e-3, cutoff=CUTOFF)
