@@ -12,8 +12,8 @@ file read. The ratio is peer time / toon3d time (> 1: toon3d is faster).
 Then the frames per second of the textured, lit character at 512 x 512
 drawn by toon3d's own pipeline (toon3d.raster's z-buffer and
 toon3d.texture's perspective-correct trilinear sampling, jit-compiled)
-beside VTK drawing the same mesh and texture off-screen (no goal: VTK is
-the reference picture, toon3d's version is the readable, differentiable one).
+beside VTK drawing the same mesh and texture off-screen, in the same run.
+Goal: >= 20 frames/s on 2 cores (live enough to turn the character round).
 """
 
 from __future__ import annotations

@@ -20,6 +20,7 @@ kept out of the loop as a constant velocity (LightWave's "offset repeat").
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import jax
 import jax.numpy as jnp
@@ -174,6 +175,17 @@ def walk_cycle(skeleton: Skeleton, period: float = 1.1, names=None, method="squa
     foot at a constant speed. Chapter 9 removes that slip with IK.
     """
     names = {**WALK_JOINTS, **(names or {})}
+    times, rot, root, velocity = _walk_keys(skeleton, tuple(sorted(names.items())),
+                                            jnp.asarray(period), jnp.asarray(arm_rest))
+    return Action(times=times, rotations=rot, root=root, velocity=velocity,
+                  period=jnp.asarray(period), method=method, cyclic=cyclic)
+
+
+@functools.partial(jax.jit, static_argnums=(1,))
+def _walk_keys(skeleton: Skeleton, names: tuple, period, arm_rest):
+    """The walk's key times, rotations, root keys and forward velocity,
+    compiled once per skeleton (not op by op)."""
+    names = dict(names)
     n = len(WALK_KEYS["hip"])
     times = jnp.arange(n) * (period / n)
     rot = walk_rotations(skeleton, names, arm_rest=arm_rest)
@@ -182,8 +194,7 @@ def walk_cycle(skeleton: Skeleton, period: float = 1.1, names=None, method="squa
     world = forward_kinematics(skeleton, rot, root)
     foot = world[:, skeleton.index(names["l_foot"]), :3, 3]
     speed = (foot[0, 2] - foot[n // 2, 2]) / (0.5 * period)
-    return Action(times=times, rotations=rot, root=root, velocity=jnp.array([0.0, 0.0, 1.0]) * speed,
-                  period=jnp.asarray(period), method=method, cyclic=cyclic)
+    return times, rot, root, jnp.array([0.0, 0.0, 1.0]) * speed
 
 
 def stance_mask(phase, side: str = "l", stance: float = 0.55):
