@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from toon3d import printed, quat, rotation, transform, vec
+from toon3d import quat, rotation, transform, vec
+from toon3d.printed import ch1 as printed
 
 # The tetrahedron of p. 3 and its faces (p. 4), counter-clockwise from outside.
 A, B, C, D = (np.array(p) for p in ([0.0, 1.7, 0.0], [-1.0, 0.0, 0.6],

@@ -2,7 +2,7 @@
 
 ``test_book_*`` reproduce the book's numbers; ``test_erratum_*`` are named by
 ``chapters/errata.toml`` and show where the printed code or text is wrong,
-running the code as printed (:mod:`toon3d.raster.as_printed`) beside the
+running the code as printed (:mod:`toon3d.printed.ch2`) beside the
 library.
 """
 
@@ -13,7 +13,7 @@ import pytest
 
 from toon3d import canvas, raster
 from toon3d.canvas import Canvas
-from toon3d.raster import as_printed as printed
+from toon3d.printed import ch2 as printed
 
 # --- worked examples --------------------------------------------------------
 

@@ -28,7 +28,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from toon3d import printed, quat, rotation, transform, vec, view
+from toon3d import quat, rotation, transform, vec, view
+from toon3d.printed import ch1 as printed
 
 jax.config.update("jax_enable_x64", True)  # exact comparisons with the book's numbers
 np.set_printoptions(precision=4, suppress=True)

@@ -30,7 +30,8 @@ from skimage.draw import line as skimage_line
 
 from toon3d import canvas, raster, view
 from toon3d.canvas import Canvas
-from toon3d.raster import as_printed, soft
+from toon3d.printed import ch2 as printed
+from toon3d.raster import soft
 
 jax.config.update("jax_enable_x64", True)  # exact comparisons with the book's numbers
 np.set_printoptions(precision=4, suppress=True)
@@ -168,7 +169,7 @@ print("clipped:", ends)
 print("the line's pixels in column 0:", on_line[on_line[:, 0] == 0].tolist(),
       " in row 199:", on_line[on_line[:, 1] == 199].tolist())
 view.pixels.clip_figure((-10, 100, 150, 300), 200, 200, clipped=ends,
-                        printed=as_printed.clip(-10, 100, 150, 300, 200, 200)[1]);
+                        printed=printed.clip(-10, 100, 150, 300, 200, 200)[1]);
 
 # %% [markdown]
 # The book prints (0, 112)–(70, 199). At x = 0 the true line is at y = 112.5, and truncating
@@ -254,7 +255,7 @@ mesh = np.array([f for a, b, c_, d in quads for f in ([a, b, c_], [a, c_, d])])
 ours = raster.coverage_counts(grid[mesh], 33, 39)
 book = np.zeros_like(ours)
 for t in grid[mesh]:
-    p = as_printed.draw_flat_pixels(t)
+    p = printed.draw_flat_pixels(t)
     np.add.at(book, (p[:, 1], p[:, 0]), 1)
 print("top-left rule: counts", np.unique(ours).tolist(), " | printed DrawFlat: counts", np.unique(book).tolist())
 
@@ -432,7 +433,7 @@ checks = {
     "Table 2.1 is the AND of the nine region codes (p. 21)": raster.and_table()[4].tolist() == [0, 1, 0, 4, 5, 4, 0, 1, 0],
     "start in 1, end in 5: 1 & 5 = 1, nothing to draw (p. 21)": (1 & 5) == 1,
     "(-10, 100)-(150, 300): slope 1.25, printed passes 8/1 then 0/0 (p. 22)":
-        [t[:2] for t in as_printed.clip(-10, 100, 150, 300, 200, 200)[2]] == [(8, 1), (0, 0)],
+        [t[:2] for t in printed.clip(-10, 100, 150, 300, 200, 200)[2]] == [(8, 1), (0, 0)],
     "... clipped start (0, 112) (p. 22)": raster.clip_line(-10, 100, 150, 300, 200, 200)[:2] == (0, 112),
     "slope of AC 275/122 = 2.254, c = -47.112 (p. 28)": round(275 / 122, 3) == 2.254 and round(16 - 2.254 * 28, 3) == -47.112,
     "D = (54.62, 76) (p. 28)": round(D[0], 2) == 54.62 and D[1] == 76,
@@ -444,7 +445,7 @@ view.plots.table(checks.items(), ["worked example", "holds"])
 # ## 11. Errata
 #
 # The book's `Clip`, `DrawLine`, `DrawFlat` and `GetPixelAddress`, run as printed
-# (`toon3d.raster.as_printed` transcribes them statement by statement, imitating C where
+# (`toon3d.printed.ch2` transcribes them statement by statement, imitating C where
 # Python differs), beside the library. Each row is proved by a named test in
 # `tests/test_book_ch2.py`; the whole list is `chapters/errata.toml`.
 
@@ -458,16 +459,16 @@ view.plots.table([(e["where"], e["printed"], e["correct"]) for e in errata], ["w
 # truncates; and it divides by zero for a vertical line (IEEE arithmetic saves it, by accident).
 
 # %%
-print("garbage cs = ce = 0:", as_printed.clip(-500, -500, 900, 900, 200, 200, garbage=(0, 0))[:2], "(unclipped!)")
+print("garbage cs = ce = 0:", printed.clip(-500, -500, 900, 900, 200, 200, garbage=(0, 0))[:2], "(unclipped!)")
 try:
-    as_printed.clip(17, -24, -25, 6, 200, 200, max_loops=100)
-except as_printed.DidNotFinish as e:
+    printed.clip(17, -24, -25, 6, 200, 200, max_loops=100)
+except printed.DidNotFinish as e:
     print("(17, -24)-(-25, 6):", e, "- last passes", [t[:2] for t in e.trace[-4:]])
-print("(195, 209)-(249, 168), 5.5 px off the canvas:", as_printed.clip(195, 209, 249, 168, 200, 200)[:2],
+print("(195, 209)-(249, 168), 5.5 px off the canvas:", printed.clip(195, 209, 249, 168, 200, 200)[:2],
       "| toon3d:", raster.clip_line(195, 209, 249, 168, 200, 200))
-print("worked example end:", as_printed.clip(-10, 100, 150, 300, 200, 200)[1][2:], "| toon3d:", raster.clip_line(-10, 100, 150, 300, 200, 200)[2:])
-print("(-10, 0)-(90, 58) start:", as_printed.clip(-10, 0, 90, 58, 200, 200)[1][:2], "| toon3d:", raster.clip_line(-10, 0, 90, 58, 200, 200)[:2])
-print("vertical line slope:", as_printed.c_div(310, 0), "| single point:", as_printed.c_div(0, 0))
+print("worked example end:", printed.clip(-10, 100, 150, 300, 200, 200)[1][2:], "| toon3d:", raster.clip_line(-10, 100, 150, 300, 200, 200)[2:])
+print("(-10, 0)-(90, 58) start:", printed.clip(-10, 0, 90, 58, 200, 200)[1][:2], "| toon3d:", raster.clip_line(-10, 0, 90, 58, 200, 200)[:2])
+print("vertical line slope:", printed.c_div(310, 0), "| single point:", printed.c_div(0, 0))
 
 # %% [markdown]
 # **DrawLine.** It stops before the end pixel; its colour casts zero green and blue; its row
@@ -475,13 +476,13 @@ print("vertical line slope:", as_printed.c_div(310, 0), "| single point:", as_pr
 # buffer); and the steep branch adds red instead of storing it.
 
 # %%
-print("loop for (0, 0)-(5, 2):", as_printed.draw_line_loop(0, 0, 5, 2), "- no (5, 2)")
-print("colour bytes of COLORREF(10, 20, 30):", as_printed.colour_bytes(canvas.colorref(10, 20, 30)))
+print("loop for (0, 0)-(5, 2):", printed.draw_line_loop(0, 0, 5, 2), "- no (5, 2)")
+print("colour bytes of COLORREF(10, 20, 30):", printed.colour_bytes(canvas.colorref(10, 20, 30)))
 bent = Canvas.create(40, 40, 24)
-rows = sorted({o // bent.storage_width for o in as_printed.draw_line(bent, 5, 20, 25, 30, canvas.colorref(255, 0, 0))})
+rows = sorted({o // bent.storage_width for o in printed.draw_line(bent, 5, 20, 25, 30, canvas.colorref(255, 0, 0))})
 print("(5, 20)-(25, 30) lands on rows", rows[0], "to", rows[-1], "instead of 20 to 30")
 grey = Canvas.create(20, 20, 24); grey.clear((100, 100, 100))  # noqa: E702
-w = as_printed.draw_line(grey, 4, 10, 6, 14, canvas.colorref(200, 0, 0))
+w = printed.draw_line(grey, 4, 10, 6, 14, canvas.colorref(200, 0, 0))
 print("steep line, red 200 on grey 100: red bytes become", sorted({int(grey.bits[o]) for o in w if o % 3 == 2}))
 
 # %% [markdown]
@@ -490,9 +491,9 @@ print("steep line, red 200 on grey 100: red bytes become", sorted({int(grey.bits
 # double x.
 
 # %%
-rows = as_printed.draw_flat_rows([(7, 16), (60, 40), (7, 90)], epsilon=1e-6)
+rows = printed.draw_flat_rows([(7, 16), (60, 40), (7, 90)], epsilon=1e-6)
 print("vertical edge at x = 7: left ends", sorted({min(u, v) for _, u, v in rows}), "(6 on", sum(min(u, v) == 6 for _, u, v in rows), "of", len(rows), "rows)")
-book_rows = as_printed.draw_flat_rows([A, B, C])  # with int x[3], y[3] and i--
+book_rows = printed.draw_flat_rows([A, B, C])  # with int x[3], y[3] and i--
 print("DrawFlat, repaired, on A, B, C: rows", book_rows[0][0], "down to", book_rows[-1][0], f"({len(book_rows)} rows; row 16 is A alone)")
 c16 = Canvas.create(10, 2, 16)
 print("16-bit pixel (1, 0): printed address 1, toon3d", c16.pixel_address(1, 0),
@@ -517,7 +518,7 @@ print("16-bit pixel (1, 0): printed address 1, toon3d", c16.pixel_address(1, 0),
 # so. Further questions to try here:
 #
 # 1. Draw the same line both ways round with each tie rule. Which pixel sets are equal?
-# 2. Clip 10 000 random lines with the printed `Clip` (`as_printed.clip`) and count how often
+# 2. Clip 10 000 random lines with the printed `Clip` (`printed.clip`) and count how often
 #    each erratum shows.
 # 3. Measure how many pixels the affine texture is off by, as the square tilts further.
 #

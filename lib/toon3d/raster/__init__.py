@@ -9,8 +9,8 @@ vectorised and differentiable ways of doing the same.
   at once.
 - :mod:`~toon3d.raster.zbuffer`: the vectorised JAX z-buffer rasteriser.
 - :mod:`~toon3d.raster.soft`: the differentiable soft rasteriser.
-- :mod:`~toon3d.raster.as_printed`: the book's routines as printed, bugs
-  included, for the errata.
+
+The book's own routines, bugs included, are in :mod:`toon3d.printed.ch2`.
 """
 
 from toon3d.raster.binning import BufferOverflow

@@ -1,4 +1,4 @@
-"""The book's formulas and code **exactly as printed**, mistakes included.
+"""Chapter 1's formulas **exactly as printed**, mistakes included.
 
 Nothing else in toon3d uses this module: it exists so that the errata
 (``chapters/errata.toml``) can be shown numerically in the notebooks and
