@@ -93,6 +93,6 @@ def test_render_mesh_lights_and_textures_the_character():
     assert img.shape == (96, 96, 3)
     drawn = np.any(img < 0.99, axis=-1)
     assert 0.04 < drawn.mean() < 0.5  # a thin T-pose figure in a square frame
-    # Symmetric character, symmetric view: pixel x samples the screen point x, so the
-    # mirror image of column x is column 96 - x.
-    assert np.mean(drawn[:, 48:96] ^ drawn[:, 1:49][:, ::-1]) < 0.01
+    # Symmetric character, symmetric view, OpenGL's pixel centres (x + 1/2): the image is
+    # its own mirror image, column x matching column 95 - x.
+    assert np.mean(drawn ^ drawn[:, ::-1]) < 0.005

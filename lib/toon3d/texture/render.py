@@ -148,11 +148,14 @@ def _render_mesh(points, tri, tuv, texture, eye, target, light, ambient, backgro
                  distance, filter):
     """:func:`render_mesh` on arrays, compiled once per image size and filter."""
     from toon3d import raster, transform, vec
+    from toon3d.shade.camera import PIXEL_CENTRE
 
     P = transform.perspective_matrix(distance, size, size) @ transform.look_at(eye, target)
     s = transform.project(P, points)
-    # The z-buffer keeps the smallest depth: -1/depth is smallest for the nearest point.
-    frags = raster.rasterize(jnp.concatenate([s[:, :2], -s[:, 2:]], axis=1), tri, size, size)
+    # OpenGL's pixel centres (i + 1/2) to the rasteriser's (i), as toon3d.shade does; and the
+    # z-buffer keeps the smallest depth: -1/depth is smallest for the nearest point.
+    frags = raster.rasterize(jnp.concatenate([s[:, :2] - PIXEL_CENTRE, -s[:, 2:]], axis=1),
+                             tri, size, size)
     lit = jnp.clip(vec.vertex_normals(points, tri) @ vec.normalize(light), 0.0, 1.0)
     lit = ambient + (1.0 - ambient) * lit
     intensity = raster.shade_gouraud(frags, tri, lit[:, None], background=(0.0,))[..., 0]
