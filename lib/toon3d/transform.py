@@ -136,7 +136,11 @@ def perspective_to_screen(points, camera, distance, width, height):
         sx = width / 2  + d (P.x - C.x) / (C.z - P.z)
         sy = height / 2 - d (P.y - C.y) / (C.z - P.z)
 
-    with ``(0, 0)`` the top-left pixel and y growing downwards. The book divides
+    with ``(0, 0)`` the top-left corner of the window and y growing downwards:
+    OpenGL's window coordinates, in which pixel ``i`` covers ``[i, i + 1)``
+    and its centre is ``i + 1/2``. Chapter 2's rasteriser puts pixel centres
+    at integers, so :func:`toon3d.shade.to_screen` subtracts
+    :data:`toon3d.shade.PIXEL_CENTRE` before rasterising. The book divides
     by ``P.z - C.z`` (negative for every visible point, which mirrors the
     picture) and adds ``C.x`` and ``C.y`` (world units) to pixel coordinates;
     see the errata. Points at or behind the camera give non-finite or
