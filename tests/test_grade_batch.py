@@ -230,3 +230,54 @@ def test_other_checks_regrade_everyone(tmp_path):
     third = batch.grade_class([klass], "01-quaternion", out, checks_dirs=[private],
                               progress=False)
     assert third["graded"] == 1 and third["rows"]["ann"]["total"] < 10
+
+
+def _pool_workers() -> list[int]:
+    """Pids of this process's multiprocessing workers (spawned children that
+    run ``spawn_main``; not the resource tracker)."""
+    me, found = os.getpid(), []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            ppid = int(stat.read_text().rsplit(")", 1)[1].split()[1])
+            cmd = (stat.parent / "cmdline").read_bytes()
+        except (OSError, ValueError, IndexError):
+            continue
+        if ppid == me and b"spawn_main" in cmd:
+            found.append(int(stat.parent.name))
+    return found
+
+
+def test_a_killed_worker_is_replaced_and_loses_no_grade(tmp_path):
+    """A worker process dying mid-batch (the OOM killer, a bug in the grader)
+    breaks the pool; the batch starts a new one, regrades what was in flight
+    and every student still gets the right grade."""
+    import threading
+
+    klass = tmp_path / "class"
+    klass.mkdir()
+    for i in range(6):
+        (klass / f"s{i}.py").write_text(CORRECT if i % 2 == 0 else WRONG)
+    out = tmp_path / "out"
+    killed = []
+
+    def kill_one_worker():
+        deadline = time.monotonic() + 120
+        while not killed and time.monotonic() < deadline:
+            workers = _pool_workers()
+            if workers and list(out.glob("*/grade.json")):  # mid-batch: some done, some not
+                os.kill(workers[0], signal.SIGKILL)
+                killed.append(workers[0])
+            time.sleep(0.02)
+
+    killer = threading.Thread(target=kill_one_worker, daemon=True)
+    killer.start()
+    summary = batch.grade_class([klass], "01-quaternion", out, jobs=2, progress=False)
+    killer.join(timeout=5)
+    assert killed, "the test never found a worker to kill"
+    assert summary["graded"] == 6
+    table = read_csv(out / "grades.csv")
+    wrong = float(table["s1"]["total"])
+    assert 0 < wrong < 10
+    assert {s: float(r["total"]) for s, r in table.items()} == {
+        f"s{i}": 10.0 if i % 2 == 0 else wrong for i in range(6)}
+    assert all(r["error"] == "" for r in table.values()), table
