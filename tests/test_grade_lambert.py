@@ -5,45 +5,28 @@ that names the mistake."""
 from __future__ import annotations
 
 import base64
-from pathlib import Path
 
-import nbformat
 import numpy as np
 import pytest
 
-from toon3d import book, shade
-from toon3d.grade import grade, grade_source
+from exercise_grading import (apply_edits, assert_mistake_reported, assert_solution_gets_full_marks,
+                              assert_stub_gets_zero, solution_code)
+from toon3d import shade
+from toon3d.grade import grade_source
 from toon3d.grade.exercises import e04_lambert
 
-ROOT = Path(__file__).resolve().parents[1]
 EXERCISE = "04-lambert"
-SOLUTION = ROOT / "solutions" / f"{EXERCISE}.ipynb"
-STUB = ROOT / "exercises" / f"{EXERCISE}.ipynb"
+CORRECT = solution_code(EXERCISE)
 
 pytestmark = pytest.mark.xdist_group("grade")
 
 
-def solution_code() -> str:
-    """The solution notebook's code cells without the check calls, as one source."""
-    nb = nbformat.read(SOLUTION, as_version=4)
-    cells = [c.source for c in nb.cells if c.cell_type == "code" and "check(" not in c.source]
-    return "\n\n".join(cells).replace("    ### BEGIN SOLUTION\n", "").replace("    ### END SOLUTION\n", "")
-
-
-CORRECT = solution_code()
-
-
 def test_solution_gets_full_marks():
-    r = grade(SOLUTION, EXERCISE)
-    assert r.max_score == book.load().exercise(EXERCISE).max_score == 4
-    failing = [c.feedback() for f in r.functions for c in f.checks if not c.passed]
-    assert r.score == 4, failing
+    assert_solution_gets_full_marks(EXERCISE, 4)
 
 
 def test_stub_gets_zero_and_says_not_implemented():
-    r = grade(STUB, EXERCISE)
-    assert r.score == 0
-    assert r.function("lambert").status == "not implemented"
+    assert_stub_gets_zero(EXERCISE)
 
 
 LOOP_LINE = "        total += colour * max(0.0, float(np.dot(n, l)))   # a light behind adds nothing\n"
@@ -79,16 +62,7 @@ WRONG = {
 @pytest.mark.parametrize("mistake", WRONG)
 def test_wrong_versions_land_in_between_with_a_reason(mistake):
     edits, words = WRONG[mistake]
-    code = CORRECT
-    for old, new in edits:
-        assert old in code, f"the solution changed: {old!r} is not in it"
-        code = code.replace(old, new, 1)
-    r = grade_source(code, EXERCISE)
-    assert 0 < r.score < r.max_score, r.table()
-    f = r.function("lambert")
-    assert words in f.feedback(), f.feedback()
-    failed = [c for c in f.checks if not c.passed]
-    assert any(c.inputs for c in failed), "the failing input is reported"
+    assert_mistake_reported(EXERCISE, apply_edits(CORRECT, edits), "lambert", words)
 
 
 def test_a_grey_level_instead_of_rgb_scores_zero_and_says_so():

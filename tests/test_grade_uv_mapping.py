@@ -4,43 +4,25 @@ that names the mistake. The checks' references agree with an oracle."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-from toon3d import book, notebooks
-from toon3d.grade import grade, grade_source
+from exercise_grading import apply_edits, assert_solution_gets_full_marks, assert_stub_gets_zero, solution_code
+from toon3d.grade import grade_source
 from toon3d.grade.exercises import e06_uv_mapping as E
 
-ROOT = Path(__file__).resolve().parents[1]
-SOLUTION = ROOT / "solutions" / "06-uv-mapping.ipynb"
-STUB = ROOT / "exercises" / "06-uv-mapping.ipynb"
+EXERCISE = "06-uv-mapping"
+CORRECT = solution_code(EXERCISE)
 
 pytestmark = pytest.mark.xdist_group("grade")
 
 
-def solution_code() -> str:
-    cells = [c.source for c in notebooks.read(SOLUTION).cells
-             if c.cell_type == "code" and "check(" not in c.source]
-    return "\n\n".join(cells)
-
-
-CORRECT = solution_code()
-
-
 def test_solution_gets_full_marks():
-    r = grade(SOLUTION, "06-uv-mapping")
-    assert r.max_score == book.load().exercise("06-uv-mapping").max_score == 6
-    failing = [c.feedback() for f in r.functions for c in f.checks if not c.passed]
-    assert r.score == 6, failing
+    assert_solution_gets_full_marks(EXERCISE, 6)
 
 
 def test_stub_gets_zero_and_says_not_implemented():
-    r = grade(STUB, "06-uv-mapping")
-    assert r.score == 0
-    for f in r.functions:
-        assert f.status == "not implemented", f.feedback()
+    assert_stub_gets_zero(EXERCISE)
 
 
 # Two mistakes per submission, one in each function (each grading run costs
@@ -68,11 +50,7 @@ WRONG = {
 @pytest.mark.parametrize("mistakes", WRONG)
 def test_wrong_versions_land_in_between_with_a_reason(mistakes):
     edits, (cyl_words, sph_words) = WRONG[mistakes]
-    code = CORRECT
-    for old, new in edits:
-        assert old in code, f"solution changed: {old!r} not in it"
-        code = code.replace(old, new, 1)
-    r = grade_source(code, "06-uv-mapping")
+    r = grade_source(apply_edits(CORRECT, edits), EXERCISE)
     assert 0 < r.score < r.max_score, r.table()
     for name, words in (("cylindrical_uv", cyl_words), ("spherical_uv", sph_words)):
         f = r.function(name)

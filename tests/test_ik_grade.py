@@ -4,42 +4,21 @@ the mistake."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
-import nbformat
 import pytest
 
-from toon3d import book
-from toon3d.grade import grade, grade_source
+from exercise_grading import (apply_edits, assert_mistake_reported, assert_solution_gets_full_marks,
+                              assert_stub_gets_zero, solution_code)
 
-ROOT = Path(__file__).resolve().parents[1]
 EXERCISE = "09-ccd"
-SOLUTION = ROOT / "solutions" / f"{EXERCISE}.ipynb"
-STUB = ROOT / "exercises" / f"{EXERCISE}.ipynb"
-
-
-def solution_code() -> str:
-    """The solution notebook's code cells (imports and functions), without
-    the in-notebook check calls, as one Python source."""
-    nb = nbformat.read(SOLUTION, as_version=4)
-    cells = [c.source for c in nb.cells if c.cell_type == "code" and "check(" not in c.source]
-    return "\n\n".join(cells).replace("    ### BEGIN SOLUTION\n", "").replace("    ### END SOLUTION\n", "")
-
-
-CORRECT = solution_code()
+CORRECT = solution_code(EXERCISE)
 
 
 def test_solution_gets_full_marks():
-    r = grade(SOLUTION, EXERCISE)
-    assert r.max_score == book.load().exercise(EXERCISE).max_score == 5
-    failing = [c.feedback() for f in r.functions for c in f.checks if not c.passed]
-    assert r.score == 5, failing
+    assert_solution_gets_full_marks(EXERCISE, 5)
 
 
 def test_stub_gets_zero_and_says_not_implemented():
-    r = grade(STUB, EXERCISE)
-    assert r.score == 0
-    assert r.function("ccd_sweep").status == "not implemented"
+    assert_stub_gets_zero(EXERCISE)
 
 
 FUNCTION = "ccd_sweep"
@@ -57,13 +36,5 @@ WRONG = {
 
 @pytest.mark.parametrize("mistake", sorted(WRONG))
 def test_wrong_versions_land_in_between_with_a_reason(mistake):
-    (old, new), words, partial = WRONG[mistake]
-    assert old in CORRECT, f"the solution changed: {old!r} is not in it"
-    r = grade_source(CORRECT.replace(old, new, 1), EXERCISE)
-    # A partly right function keeps the points of the checks it passes; a
-    # wrong formula gets none, but the feedback must still name the mistake.
-    assert (0 < r.score if partial else 0 <= r.score) and r.score < r.max_score, r.table()
-    f = r.function(FUNCTION)
-    assert words in f.feedback(), f.feedback()
-    failed = [c for c in f.checks if not c.passed]
-    assert any(c.inputs for c in failed), "the smallest failing input is reported"
+    edit, words, partial = WRONG[mistake]
+    assert_mistake_reported(EXERCISE, apply_edits(CORRECT, [edit]), FUNCTION, words, partial=partial)

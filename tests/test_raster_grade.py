@@ -6,45 +6,27 @@ typical wrong versions land in between with feedback that names the mistake
 from __future__ import annotations
 
 import base64
-from pathlib import Path
 
-import nbformat
 import pytest
 
-from toon3d import book
-from toon3d.grade import grade, grade_source
+from exercise_grading import (assert_solution_gets_full_marks, assert_stub_gets_zero, failing,
+                              solution_code)
+from toon3d.grade import grade_source
 from toon3d.grade.sandbox import Limits
 
-ROOT = Path(__file__).resolve().parents[1]
 FAST = Limits(call_seconds=1.5)
-
-
-def solution_code(exercise: str) -> str:
-    nb = nbformat.read(ROOT / "solutions" / f"{exercise}.ipynb", as_version=4)
-    cells = [c.source for c in nb.cells if c.cell_type == "code" and "check(" not in c.source]
-    return "\n\n".join(cells).replace("    ### BEGIN SOLUTION\n", "").replace("    ### END SOLUTION\n", "")
-
-
 BRESENHAM = solution_code("02-bresenham")
 CLIPPING = solution_code("02-clipping")
 
 
-def failing(result):
-    return [c.feedback() for f in result.functions for c in f.checks if not c.passed]
-
-
 @pytest.mark.parametrize("exercise, points", [("02-bresenham", 5), ("02-clipping", 6)])
 def test_solution_gets_full_marks(exercise, points):
-    r = grade(ROOT / "solutions" / f"{exercise}.ipynb", exercise)
-    assert r.max_score == book.load().exercise(exercise).max_score == points
-    assert r.score == points, failing(r)
+    assert_solution_gets_full_marks(exercise, points)
 
 
 @pytest.mark.parametrize("exercise", ["02-bresenham", "02-clipping"])
 def test_stub_gets_zero_and_says_not_implemented(exercise):
-    r = grade(ROOT / "exercises" / f"{exercise}.ipynb", exercise)
-    assert r.score == 0
-    assert all(f.status == "not implemented" for f in r.functions), r.table()
+    assert_stub_gets_zero(exercise)
 
 
 OTHER_TIE_RULES = {
