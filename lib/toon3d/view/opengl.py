@@ -131,6 +131,19 @@ def _coloured(mesh, colours, where):
     getattr(mesh, where)["colour"] = np.round(np.clip(colours, 0, 1) * 255).astype(np.uint8)
 
 
+def _add_unshaded(p, mesh, face_colours, vertex_colours, **kw):
+    """Add ``mesh`` to plotter ``p`` in its vertex colours (blended across
+    each face), else its face colours, else one plain colour."""
+    if vertex_colours is not None:
+        _coloured(mesh, vertex_colours, "point_data")
+        p.add_mesh(mesh, scalars="colour", rgb=True, **kw)
+    elif face_colours is not None:
+        _coloured(mesh, face_colours, "cell_data")
+        p.add_mesh(mesh, scalars="colour", rgb=True, **kw)
+    else:
+        p.add_mesh(mesh, color="lightsteelblue", **kw)
+
+
 def show_points(cam, points, *, colours=None, size=14, spheres=True):
     """Drawing a point (``GL_POINTS``): each point as a dot ``size`` pixels
     across, in its own colour (``(N, 3)`` floats), unlit."""
@@ -163,14 +176,7 @@ def show_polygons(cam, points, faces, *, face_colours=None, vertex_colours=None,
     kw = dict(lighting=False, show_edges=edges, edge_color="black", line_width=2)
     if culling:
         kw["culling"] = culling
-    if vertex_colours is not None:
-        _coloured(mesh, vertex_colours, "point_data")
-        p.add_mesh(mesh, scalars="colour", rgb=True, **kw)
-    elif face_colours is not None:
-        _coloured(mesh, face_colours, "cell_data")
-        p.add_mesh(mesh, scalars="colour", rgb=True, **kw)
-    else:
-        p.add_mesh(mesh, color="lightsteelblue", **kw)
+    _add_unshaded(p, mesh, face_colours, vertex_colours, **kw)
     if labels is not None:
         p.add_point_labels(np.asarray(points, float), list(labels), font_size=16,
                            text_color="black", shape_opacity=0.0, show_points=False,
@@ -185,14 +191,7 @@ def render(cam, points, faces, *, face_colours=None, vertex_colours=None, cullin
     p = plotter(cam, off_screen=True, background=background)
     mesh = polydata(points, faces)
     kw = dict(lighting=False, culling=culling)
-    if vertex_colours is not None:
-        _coloured(mesh, vertex_colours, "point_data")
-        p.add_mesh(mesh, scalars="colour", rgb=True, **kw)
-    elif face_colours is not None:
-        _coloured(mesh, face_colours, "cell_data")
-        p.add_mesh(mesh, scalars="colour", rgb=True, **kw)
-    else:
-        p.add_mesh(mesh, color="lightsteelblue", **kw)
+    _add_unshaded(p, mesh, face_colours, vertex_colours, **kw)
     image = screenshot(p)
     p.close()
     return image
