@@ -3,23 +3,50 @@
 Peers, measured in the same run:
 - a plain NumPy einsum version (gather the 4 matrices of every vertex, blend, apply);
 - the memory-bandwidth bound: the bytes skinning must read and write (points,
-  joint indices, weights in; positions out) divided by the copy bandwidth
-  measured here on a working set of the same size (and, for reference, on a
-  large one that does not fit in cache);
+  joint indices, weights, the joints' matrices in; positions out) divided by
+  NumPy's copy bandwidth measured here on a working set of the same size and
+  on a large one that does not fit in cache. NumPy copies on one thread, the
+  library runs on two: a two-thread copy in C of the same set, each half in
+  its own core's L2, measured about 70 GB/s here (a 0.08 ms bound), while
+  from DRAM two threads gain little (about 26 against 22 GB/s);
+- the previous library version, whose look-ups XLA clamps into range;
 - other JAX layouts of the same sum: each influence's point moved and then
-  blended (the book's order), and whole rows gathered from a ``(J, 12)``
-  table with ``jnp.take`` and contracted with ``einsum``;
-- two diagnostics that split the library's time: the 48 table look-ups per
+  blended (the book's order); whole rows gathered from a ``(J, 12)`` table
+  with ``jnp.take`` and contracted with ``einsum``; and look-ups that LLVM
+  vectorises (``lax.gather`` with no index handling at all);
+- two diagnostics that split the library's time: its 48 table look-ups per
   vertex alone (4 influences x 12 matrix entries, summed, no arithmetic),
   and one streaming pass over the same inputs and output with no look-ups.
 
 What XLA makes of it (``jax.jit(skin.linear_blend_skin).lower(...).compile()
-.as_text()``): the small ``(12, J)`` table, then one loop fusion over the
-output with every look-up fused in. The look-ups are what is left: XLA:CPU
-emits them as scalar loads (LLVM uses no hardware gathers here; see the
-object code with ``XLA_FLAGS=--xla_dump_to=DIR``), about a cycle each, so
-the library runs at the look-ups' time plus one streaming pass, several
-times the bandwidth bound. float32, the library's default. ``python -m benchmarks bench_skin``.
+.as_text()``; object code with ``XLA_FLAGS=--xla_dump_to=DIR``): the small
+padded table, then one loop fusion over the vertices, split into 2 workgroups
+that XLA's thread pool runs on both cores (the timings here halve or not
+depending on what else the machine runs). The ``(V, 3)`` result is a
+concatenate, emitted as one loop per coordinate; each iteration loads 4
+indices and 4 weights and does its 16 look-ups as memory operands of scalar
+FMAs (``vfmadd231ss``): about 57 instructions, 20 of them floating point, so
+about 170 per vertex. The time per vertex is the same from 5k to 400k
+vertices: this is instruction throughput, not memory. The previous version's
+look-ups were each clamped into range (and wrapped if negative) by a few more
+integer instructions; masking the indices by a power-of-two table size lets
+LLVM drop them.
+
+What is left would need the look-ups in vector lanes. When LLVM does
+vectorise the loop (the "vectorised look-ups" peer), each look-up becomes a
+scalar load plus a lane insert (``vinsertps``, one per cycle), slower than
+the scalar loop; XLA:CPU emits no hardware gathers and no register permutes
+for a gather. The scalar loop is near its own limit: 60 floating-point
+instructions a vertex on the core's 2 FMA ports take at least 30 cycles, and
+XLA's loop takes about 37 (1.2 ms for 100k vertices on one core at the
+~3.1 GHz measured here). Measured once in C on this machine (gcc 12 -O3
+-march=native, one core, same sizes): plain scalar code 1.8 ms, hardware
+gathers (``vgatherdps``) 0.63 ms, a 64-entry table held in registers and read
+with ``vpermt2ps`` 0.38 ms; on two cores that would be about 1.7x and 1x the
+same-size bound. So within 2x of the bound needs instructions XLA:CPU does
+not generate here; the library is as close as its scalar code gets.
+float32, the library's default.
+``python -m benchmarks bench_skin``.
 """
 
 from __future__ import annotations
@@ -41,6 +68,34 @@ def _median_time(fn, repeat=15, warmup=2):
         fn()
         times.append(time.perf_counter() - t0)
     return statistics.median(times)
+
+
+def _interleaved_median_times(fns, repeat=41, warmup=2):
+    """The median time of each of ``fns`` (name -> callable), calling them in
+    turn, ``repeat`` rounds."""
+    for fn in fns.values():
+        for _ in range(warmup):
+            fn()
+    times = {name: [] for name in fns}
+    for _ in range(repeat):
+        for name, fn in fns.items():
+            t0 = time.perf_counter()
+            fn()
+            times[name].append(time.perf_counter() - t0)
+    return {name: statistics.median(t) for name, t in times.items()}
+
+
+def _cores_used(fn, calls=40):
+    """This process's CPU time over wall time while calling ``fn``: how many
+    cores XLA's thread pool actually got (the machine is shared)."""
+    import os
+
+    fn()
+    c0, t0 = os.times(), time.perf_counter()
+    for _ in range(calls):
+        fn()
+    c1, t1 = os.times(), time.perf_counter()
+    return (c1.user - c0.user + c1.system - c0.system) / (t1 - t0)
 
 
 def _rig(seed=0):
@@ -91,15 +146,56 @@ def take_rows(points, joints, weights, mats):
     return jnp.einsum("vrc,vc->vr", blended[..., :3], points) + blended[..., 3]
 
 
-def lookups_only(points, joints, weights, mats):
-    """Diagnostic: the library's 48 look-ups per vertex, summed, nothing else."""
+def clamped_lookups(points, joints, weights, mats):
+    """The previous library version: the same sum, on an unpadded table, so
+    XLA clamps (and jnp wraps) every look-up's index."""
     import jax.numpy as jnp
 
-    table = jnp.swapaxes(mats[:, :3, :].reshape(mats.shape[0], 12), 0, 1)
+    n = mats.shape[0]
+    table = jnp.swapaxes(mats[:, :3, :].reshape(n, 12), 0, 1)
+    acc = [0.0] * 12
+    for k in range(joints.shape[1]):
+        for c in range(12):
+            acc[c] = acc[c] + weights[:, k] * table[c].at[joints[:, k]].get(mode="promise_in_bounds")
+    x, y, z = points[:, 0], points[:, 1], points[:, 2]
+    return jnp.stack([acc[4 * i] * x + acc[4 * i + 1] * y + acc[4 * i + 2] * z + acc[4 * i + 3]
+                      for i in range(3)], axis=-1)
+
+
+def vectorised_lookups(points, joints, weights, mats):
+    """The same sum with ``lax.gather`` and no index handling: LLVM then
+    vectorises the loop, one lane insert per look-up."""
+    import jax.numpy as jnp
+    from jax import lax
+
+    def look_up(row, idx):
+        return lax.gather(row, idx[:, None], lax.GatherDimensionNumbers((), (0,), (0,)), (1,),
+                          mode="promise_in_bounds")
+
+    n = mats.shape[0]
+    table = jnp.swapaxes(mats[:, :3, :].reshape(n, 12), 0, 1)
+    acc = [0.0] * 12
+    for k in range(joints.shape[1]):
+        for c in range(12):
+            acc[c] = acc[c] + weights[:, k] * look_up(table[c], joints[:, k])
+    x, y, z = points[:, 0], points[:, 1], points[:, 2]
+    return jnp.stack([acc[4 * i] * x + acc[4 * i + 1] * y + acc[4 * i + 2] * z + acc[4 * i + 3]
+                      for i in range(3)], axis=-1)
+
+
+def lookups_only(points, joints, weights, mats):
+    """Diagnostic: the library's 48 look-ups per vertex (padded table, masked
+    indices), summed, nothing else."""
+    import jax.numpy as jnp
+
+    n = mats.shape[0]
+    size = 1 << max(n - 1, 0).bit_length()
+    table = jnp.swapaxes(jnp.pad(mats[:, :3, :].reshape(n, 12), ((0, size - n), (0, 0))), 0, 1)
+    idx = jnp.bitwise_and(joints, size - 1)
     total = 0.0
     for k in range(joints.shape[1]):
         for c in range(12):
-            total = total + table[c].at[joints[:, k]].get(mode="promise_in_bounds")
+            total = total + table[c].at[idx[:, k]].get(mode="promise_in_bounds")
     return total
 
 
@@ -121,6 +217,8 @@ def copy_bandwidth(nbytes: int) -> float:
 
 
 def main():
+    import os
+
     import jax
     import jax.numpy as jnp
 
@@ -135,34 +233,45 @@ def main():
     err = np.abs(got - want).max()
     assert err < 1e-4, f"JAX and NumPy disagree by {err}"
 
-    t_jax = _median_time(lambda: f(*args).block_until_ready())
     t_np = _median_time(lambda: numpy_lbs(points, joints, weights, mats), repeat=5, warmup=1)
-    others = {}
-    for name, fn, check in (("apply, then blend", apply_then_blend, True),
+    compiled = {"library": f}
+    for name, fn, check in (("previous: clamped look-ups", clamped_lookups, True),
+                            ("apply, then blend", apply_then_blend, True),
                             ("jnp.take rows + einsum", take_rows, True),
+                            ("vectorised look-ups", vectorised_lookups, True),
                             ("look-ups alone (diagnostic)", lookups_only, False),
                             ("streaming alone (diagnostic)", stream_only, False)):
         g = jax.jit(fn)
         out = g(*args)
         if check:
             assert np.abs(np.asarray(out) - want).max() < 1e-4, name
-        others[name] = _median_time(lambda: g(*args).block_until_ready())
+        compiled[name] = g
+    # The machine is shared, so its load changes within a run: time the JAX
+    # versions round-robin so that every one sees the same conditions.
+    others = _interleaved_median_times({k: (lambda g=g: g(*args).block_until_ready())
+                                        for k, g in compiled.items()})
+    t_jax = others.pop("library")
+    cores = _cores_used(lambda: f(*args).block_until_ready())
     fusions = f.lower(*args).compile().as_text().split("ENTRY", 1)[1].count(" fusion(")
 
-    moved = points.nbytes + joints.nbytes + weights.nbytes + want.astype(np.float32).nbytes
+    moved = (points.nbytes + joints.nbytes + weights.nbytes + mats.nbytes
+             + want.astype(np.float32).nbytes)
     bw_same = copy_bandwidth(moved // 2)   # read + write together = `moved` bytes
     bw_dram = copy_bandwidth(256 * 2**20)
     bound_same = moved / bw_same
     bound_dram = moved / bw_dram
 
     print(f"LBS {V} vertices x {K} influences x {J} joints, float32, max |JAX - NumPy| = {err:.1e}")
-    print(f"  JAX jit                 {t_jax * 1e3:8.2f} ms")
+    print(f"  JAX jit                 {t_jax * 1e3:8.2f} ms   (on {cores:.1f} of "
+          f"{os.cpu_count()} cores: CPU time / wall time)")
     print(f"  NumPy einsum            {t_np * 1e3:8.2f} ms   -> JAX is {t_np / t_jax:5.1f}x faster")
     for name, t in others.items():
         print(f"  {name:<29} {t * 1e3:8.2f} ms   ({t / t_jax:4.2f}x the library's time)")
-    print(f"  XLA: {fusions} fusions in the compiled library function (the (12, J) table, then "
-          f"one loop over the vertices with every look-up fused in)")
-    print(f"  bytes skinning must move: {moved / 1e6:.1f} MB (points, joints, weights in; positions out)")
+    padded = 1 << (J - 1).bit_length()
+    print(f"  XLA: {fusions} fusions in the compiled library function (the padded (12, {padded}) "
+          f"table, then one loop over the vertices with every look-up fused in)")
+    print(f"  bytes skinning must move: {moved / 1e6:.1f} MB (points, joint indices, weights, "
+          f"matrices in; positions out)")
     print(f"  copy bandwidth, same-size set  {bw_same / 1e9:6.1f} GB/s -> bound {bound_same * 1e3:6.2f} ms, "
           f"JAX at {t_jax / bound_same:4.1f}x the bound")
     print(f"  copy bandwidth, 256 MiB (DRAM) {bw_dram / 1e9:6.1f} GB/s -> bound {bound_dram * 1e3:6.2f} ms, "
@@ -171,7 +280,7 @@ def main():
           f"of the time ({others['look-ups alone (diagnostic)'] / (V * K * 12) * 1e9:.2f} ns per look-up), "
           f"a pass with none {others['streaming alone (diagnostic)'] / bound_same:.1f}x the bound")
     return dict(jax_ms=t_jax * 1e3, numpy_ms=t_np * 1e3, speedup=t_np / t_jax,
-                bound_ratio=t_jax / bound_same, bound_ratio_dram=t_jax / bound_dram,
+                bound_ratio=t_jax / bound_same, bound_ratio_dram=t_jax / bound_dram, cores=cores,
                 **{k: v * 1e3 for k, v in others.items()})
 
 

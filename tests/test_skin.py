@@ -136,6 +136,21 @@ def test_lbs_matches_a_numpy_einsum_oracle():
     np.testing.assert_allclose(skin.linear_blend_skin(points, joints, w, m), want, atol=1e-12)
 
 
+@pytest.mark.parametrize("n_joints", [1, 3, 4, 5, 64, 65])
+def test_lbs_reads_every_joint_whatever_the_table_padding(n_joints):
+    # linear_blend_skin pads its table to a power of two and masks the
+    # indices: every joint, the last included, must still be read as itself.
+    rng = np.random.default_rng(n_joints)
+    points = rng.normal(size=(n_joints + 2, 3))
+    joints = np.stack([np.arange(n_joints + 2) % n_joints, np.full(n_joints + 2, n_joints - 1)], 1)
+    w = rng.uniform(0.1, 1.0, joints.shape)
+    m = _random_rigid(n_joints, n_joints)
+    hom = np.concatenate([points, np.ones((len(points), 1))], 1)
+    want = np.einsum("vk,vkij,vj->vi", w, m[joints], hom)[:, :3]
+    got = jax.jit(skin.linear_blend_skin)(points, joints.astype(np.int32), w, m)
+    np.testing.assert_allclose(got, want, atol=1e-12)
+
+
 def test_lbs_jit_equals_eager(box):
     s = skin.skinning_matrices(box.skeleton, skin.rotations_from_vectors(_random_pose(box.skeleton, 3)))
     f = jax.jit(skin.linear_blend_skin)

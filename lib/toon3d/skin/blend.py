@@ -78,7 +78,9 @@ def linear_blend_skin(points, joints, weights, skin_matrices):
     matrix is applied entry by entry. Everything is elementwise over points,
     so XLA fuses it into one pass over the data (see ``benchmarks/bench_skin.py``:
     several times faster than gathering ``(V, K, 3, 4)`` matrices and
-    contracting them).
+    contracting them). The table is padded to a power-of-two number of
+    joints and the indices are masked to it, which changes no in-range
+    index but lets the compiler see that none is out of range.
 
     Args:
       points: ``(V, 3)`` bind pose. joints: ``(V, K)`` int, each in ``[0, J)``.
@@ -101,13 +103,21 @@ def linear_blend_skin(points, joints, weights, skin_matrices):
             int(joints.min()) < 0 or int(joints.max()) >= n_joints):
         raise ValueError(f"joint indices must be in [0, {n_joints}); "
                          f"got {int(joints.min())}..{int(joints.max())}")
-    table = jnp.swapaxes(m[..., :3, :].reshape(m.shape[:-3] + (n_joints, 12)), -1, -2)
+    # XLA's gather clamps every look-up into range (and jnp indexing wraps
+    # negative ones): a few integer instructions per look-up, about a fifth
+    # of the time. With the table padded to `size` = 2^n rows and the indices
+    # masked by `size - 1`, LLVM can prove they are already in range and
+    # drops both. Masking changes no index checked above (or promised by a
+    # traced caller), and the padding rows are never read.
+    size = 1 << max(n_joints - 1, 0).bit_length()
+    rows = m[..., :3, :].reshape(m.shape[:-3] + (n_joints, 12))
+    rows = jnp.pad(rows, [(0, 0)] * (rows.ndim - 2) + [(0, size - n_joints), (0, 0)])
+    table = jnp.swapaxes(rows, -1, -2)
+    joints = jnp.bitwise_and(joints, size - 1)
     acc = [None] * 12
     for k in range(joints.shape[1]):
         jk, wk = joints[:, k], weights[:, k]
         for c in range(12):
-            # The indices were checked above (or come from a traced caller
-            # that promises them), so the gather needs no bounds handling.
             term = wk * table[c].at[jk].get(mode="promise_in_bounds")
             acc[c] = term if acc[c] is None else acc[c] + term
     x, y, z = p[:, 0], p[:, 1], p[:, 2]
