@@ -234,6 +234,19 @@ def test_influence_shape_mismatch_is_an_error():
                                np.tile(np.eye(4), (1, 1, 1)))
 
 
+def test_batched_poses_must_go_through_vmap():
+    """A stack of poses passed directly is refused (the flat joint table is one
+    pose's); the same stack through jax.vmap skins each pose."""
+    pts, joints, w = np.zeros((3, 3)), np.zeros((3, 1), np.int32), np.ones((3, 1))
+    poses = np.tile(np.eye(4), (2, 1, 1, 1))
+    poses[1, :, :3, 3] = [1.0, 2.0, 3.0]
+    with pytest.raises(ValueError, match="one pose at a time.*skin_matrices \\(2, 1, 4, 4\\)"):
+        skin.linear_blend_skin(pts, joints, w, poses)
+    out = jax.vmap(skin.linear_blend_skin, in_axes=(None, None, None, 0))(pts, joints, w, poses)
+    np.testing.assert_allclose(out[1], np.tile([1.0, 2.0, 3.0], (3, 1)))
+    np.testing.assert_allclose(out[0], 0.0)
+
+
 def test_float_joint_indices_are_an_error():
     with pytest.raises(TypeError, match="integer joint indices"):
         skin.linear_blend_skin(np.zeros((3, 3)), np.zeros((3, 1)), np.ones((3, 1)),

@@ -95,10 +95,14 @@ def linear_blend_skin(points, joints, weights, skin_matrices):
     p = trailing(points, (3,), "points")
     joints, weights = _influences(joints, weights)
     m = trailing(skin_matrices, (4, 4), "skin_matrices")
+    if m.ndim != 3 or p.ndim != 2 or joints.ndim != 2:
+        raise ValueError(f"one pose at a time: points (V, 3), joints and weights (V, K), "
+                         f"skin_matrices (J, 4, 4) (batch with jax.vmap); got points {p.shape}, "
+                         f"joints {joints.shape}, skin_matrices {m.shape}")
     if joints.shape[0] != p.shape[0]:
         raise ValueError(f"points and joints must have the same number of rows; "
                          f"got {p.shape[0]} and {joints.shape[0]}")
-    n_joints = m.shape[-3]
+    n_joints = m.shape[0]
     if not isinstance(joints, jax.core.Tracer) and joints.size and (
             int(joints.min()) < 0 or int(joints.max()) >= n_joints):
         raise ValueError(f"joint indices must be in [0, {n_joints}); "
@@ -110,9 +114,8 @@ def linear_blend_skin(points, joints, weights, skin_matrices):
     # drops both. Masking changes no index checked above (or promised by a
     # traced caller), and the padding rows are never read.
     size = 1 << max(n_joints - 1, 0).bit_length()
-    rows = m[..., :3, :].reshape(m.shape[:-3] + (n_joints, 12))
-    rows = jnp.pad(rows, [(0, 0)] * (rows.ndim - 2) + [(0, size - n_joints), (0, 0)])
-    table = jnp.swapaxes(rows, -1, -2)
+    rows = jnp.pad(m[:, :3, :].reshape(n_joints, 12), [(0, size - n_joints), (0, 0)])
+    table = rows.T
     joints = jnp.bitwise_and(joints, size - 1)
     acc = [None] * 12
     for k in range(joints.shape[1]):
