@@ -156,7 +156,7 @@ def test_bmp_rle_vector_scan_equals_the_loop():
     assert 100 < decoded < 600
 
 
-def test_tga_rle_vector_scan_equals_the_loop():
+def test_tga_rle_fast_scan_equals_the_loop():
     from toon3d.texture import tga
     from toon3d.texture._binary import Bytes
 
@@ -172,7 +172,7 @@ def test_tga_rle_vector_scan_equals_the_loop():
             data = data[:rng.integers(len(data) // 2, len(data) + 1)]
         src = Bytes(data, "x.tga")
         loop = _outcome(lambda: tga._rle(src, 0, n, size, "loop"))
-        vector = _outcome(lambda: tga._rle(src, 0, n, size, "vector"))
+        vector = _outcome(lambda: tga._rle(src, 0, n, size, "fast"))
         assert _agree(loop, vector), (trial, loop, vector)
         decoded += loop[0] == "ok"
     assert decoded > 100
@@ -190,3 +190,30 @@ def test_chain_unfolds_a_linked_list():
             want.append(p)
             p = successor[p]
         np.testing.assert_array_equal(chain(successor, 0), want)
+
+
+@pytest.mark.parametrize("bits", [4, 8])
+def test_bmp_rle_vector_scan_equals_the_loop_on_large_streams(bits):
+    """Streams of many kinds of opcode (runs, literal blocks, deltas, ends of line, an
+    end of bitmap or none, cut short): the chain's jumps and its one-slot steps."""
+    from toon3d.texture import bmp
+    from toon3d.texture._binary import Bytes
+
+    rng = np.random.default_rng(bits)
+    h, w = 40, 90
+    idx = np.repeat(rng.integers(0, 1 << bits, (h, 30)), rng.integers(1, 6, 30), axis=1)[:, :w]
+    idx = np.pad(idx, ((0, 0), (0, w - idx.shape[1])))
+    idx[::4, 10:40] = rng.integers(0, 1 << bits, (10, 30))  # literal blocks
+    deltas = [(5, 3, 7, 0), (9, 60, 4, 2), (20, 5, 10, 1)]
+    for eob in (True, False):
+        stream = rle_encode(idx, bits, deltas=deltas, eob=eob)
+        for cut in (len(stream), len(stream) - 1, len(stream) // 2, len(stream) // 2 + 1):
+            data = make_bmp(w, h, bits, stream[:cut], compression=1 if bits == 8 else 2,
+                            palette=random_palette(1 << bits))
+            src = Bytes(data, "x.bmp")
+            head, offset = bmp._header(src), int.from_bytes(data[10:14], "little")
+            loop = _outcome(lambda: bmp._rle(src, head, offset, "loop"))
+            vector = _outcome(lambda: bmp._rle(src, head, offset, "vector"))
+            assert _agree(loop, vector), (eob, cut, loop[0], vector[0])
+            if cut == len(stream):
+                assert loop[0] == "ok", loop[1]

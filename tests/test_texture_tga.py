@@ -224,3 +224,70 @@ def test_index_past_the_map_is_refused():
 def test_unknown_format_is_refused():
     with pytest.raises(FormatError, match=r"<bytes>: at byte 0: expected a BMP, TGA, JPEG or PNG file"):
         read_image(b"GIF89a....")
+
+
+# -- the fast RLE decoder on the edges of its packets ----------------------------------
+
+def _rle_both(stream, n, size):
+    """The fast decoder's and the packet-by-packet reference's outcome on a stream."""
+    from toon3d.texture import tga
+    from toon3d.texture._binary import Bytes
+
+    out = []
+    for method in ("fast", "loop"):
+        try:
+            out.append(tga._rle(Bytes(stream, "s.tga"), 0, n, size, method))
+        except FormatError as e:
+            out.append((str(e), e.offset))
+    return out
+
+
+@pytest.mark.parametrize("size", [1, 2, 3, 4])
+def test_rle_fast_equals_loop_on_every_packet_length(size):
+    """Runs and raw packets of every count 1..128 (so pieces of every power of two),
+    in a random order, crossing rows of every kind."""
+    rng = np.random.default_rng(size)
+    stream, n = bytearray(), 0
+    for count in rng.permutation(np.tile(np.arange(1, 129), 2)):
+        if rng.integers(0, 2):
+            stream += bytes([0x80 | (count - 1)]) + rng.integers(0, 256, size).astype(np.uint8).tobytes()
+        else:
+            stream += bytes([count - 1]) + rng.integers(0, 256, size * count).astype(np.uint8).tobytes()
+        n += int(count)
+    fast, loop = _rle_both(bytes(stream), n, size)
+    np.testing.assert_array_equal(fast, loop)
+    # A packet that ends exactly at the image's end, and one cut by it.
+    for cut in (n - 128, n - 1):
+        fast, loop = _rle_both(bytes(stream), cut, size)
+        np.testing.assert_array_equal(fast, loop)
+        assert fast.shape == (cut, size)
+
+
+def test_rle_errors_name_the_offending_packet():
+    px = bytes([1, 2, 3])
+    stream = bytes([0x81]) + px + bytes([0x02]) + px * 3  # a run of 2, a raw packet of 3
+    # Cut in the middle of the raw packet: its pixels start at byte 5.
+    fast, loop = _rle_both(stream[:9], 5, 3)
+    assert fast == loop == ("s.tga: at byte 5: expected 3 pixels of an RLE packet; found 4 bytes", 5)
+    # A run cut before its pixel.
+    fast, loop = _rle_both(stream[:1], 2, 3)
+    assert fast == loop and fast[1] == 1 and "one pixel of an RLE packet" in fast[0]
+    # The stream ends exactly after a packet, with pixels still to decode.
+    fast, loop = _rle_both(stream, 7, 3)
+    assert fast == loop and fast[1] == len(stream) and "(2 pixels still to decode)" in fast[0]
+    # Nothing at all.
+    fast, loop = _rle_both(b"", 1, 3)
+    assert fast == loop and fast[1] == 0
+    # The last packet is cut by the file even though the image needs only part of it
+    # (the reference reads whole packets).
+    fast, loop = _rle_both(stream[:6], 3, 3)
+    assert fast == loop and fast[1] == 5
+
+
+def test_rle_large_image_matches_pillow(tmp_path):
+    """A Pillow-written RLE image large enough to mix long raw packets and runs."""
+    rng = np.random.default_rng(5)
+    rgb = np.repeat(rng.integers(0, 256, (64, 40, 3)), rng.integers(1, 6, 40), axis=1)[:, :150]
+    path = tmp_path / "big.tga"
+    Image.fromarray(rgb.astype(np.uint8)).save(path, compression="tga_rle")
+    np.testing.assert_array_equal(read_image(path), rgb)

@@ -113,12 +113,13 @@ CHAIN_MEMORY = 1 << 28
 def chain(successor, start: int):
     """The positions of a linked chain, found without walking it.
 
-    A run-length stream is a chain: packet ``k + 1`` starts where packet
-    ``k`` ends, and where that is depends only on packet ``k``'s header. So
-    compute a successor for *every* position at once (most are not packet
-    starts, it does not matter), then jump by 1, 2, 4, 8 ... packets by
-    composing the successor with itself (pointer doubling), and unfold the
-    chain from ``start`` in ``log2(packets)`` vectorised steps.
+    A run-length stream is a chain: opcode ``k + 1`` starts where opcode
+    ``k`` ends, and where that is depends only on opcode ``k``. So compute a
+    successor for *every* position at once (most are not opcode starts, it
+    does not matter) and follow them without a Python loop. From any position
+    the chain steps one by one up to the next position that jumps further (a
+    literal block, a delta, the end); only those jumps are chained, by
+    :func:`_doubling`, and the steps between them are filled in as ranges.
 
     Args:
       successor: ``(L,)`` int, for each position the next one (greater than
@@ -128,6 +129,27 @@ def chain(successor, start: int):
       the chain's positions in increasing order (all ``< L``), or None when
       the doubling tables would exceed :data:`CHAIN_MEMORY`.
     """
+    n = len(successor)
+    if not 0 <= start < n:
+        return np.zeros(0, np.int64)
+    successor = np.minimum(successor, n)
+    jumps = np.flatnonzero(successor != np.arange(1, n + 1))
+    # From jump j the chain steps on to the first jump at or after its successor.
+    hit = _doubling(np.searchsorted(jumps, successor[jumps]), int(np.searchsorted(jumps, start)))
+    if hit is None:
+        return None
+    at = jumps[hit]
+    # Ranges start .. at[0], successor[at[0]] .. at[1], ..., successor[at[-1]] .. n - 1.
+    begin = np.concatenate([[start], successor[at]])
+    last = np.concatenate([at, [n - 1]])
+    length = np.maximum(last - begin + 1, 0)  # nothing after a jump to the end
+    return run_gather(begin, length, np.ones_like(length), int(length.sum()))
+
+
+def _doubling(successor, start: int):
+    """:func:`chain` by pointer doubling alone: jump by 1, 2, 4, 8 ... links by
+    composing the successor with itself, and unfold the chain from ``start``
+    in ``log2(links)`` vectorised steps (None past :data:`CHAIN_MEMORY`)."""
     n = len(successor)
     if not 0 <= start < n:
         return np.zeros(0, np.int64)
@@ -146,30 +168,44 @@ def chain(successor, start: int):
     return np.sort(found).astype(np.int64)
 
 
+def windows(a: np.ndarray, width: int, step: int = 1) -> np.ndarray:
+    """Overlapping rows of a 1-D uint8 array, as a view: row ``i`` is
+    ``a[i * step : i * step + width]``. Fancy-indexing its rows copies whole
+    spans (one memcpy each) instead of single bytes."""
+    rows = (a.size - width) // step + 1
+    return np.ndarray((max(rows, 0), width), np.uint8, a, 0, (step, 1))
+
+
 def expand_packets(data: bytes, starts, counts, runs, size: int) -> np.ndarray:
     """The pixels of consecutive run-length packets, ``(sum(counts), size)`` uint8.
 
     A run packet stores one pixel (``size`` bytes at ``starts[k]``) for
     ``counts[k]`` outputs; a raw packet stores ``counts[k]`` pixels one after
-    another. Keep exactly the stored pixel bytes (a mask built from the
-    packets' extents drops the headers), then repeat each run's pixel: two
-    passes over the bytes, whatever the mix of packets.
+    another. A count is a sum of powers of two, so each packet is copied as
+    one piece of ``2**b`` pixels per set bit ``b`` (after the pieces of the
+    lower bits). The pieces of one size and kind are a single fancy-indexed
+    copy between fixed-width windows of the file and of the output: whole
+    spans at memcpy speed, about 2 * log2(max count) copies in all.
     """
+    buf = np.frombuffer(data, np.uint8)
     starts = np.asarray(starts, np.int64)
     counts = np.asarray(counts, np.int64)
     runs = np.asarray(runs, bool)
-    stored = np.where(runs, 1, counts)  # pixels stored per packet
-    buf = np.frombuffer(data, np.uint8)
-    # Packets do not overlap, so +1 at each start and -1 at each end marks them.
-    edges = np.zeros(len(buf) + 1, np.int8)
-    edges[starts] = 1
-    edges[starts + stored * size] -= 1
-    keep = np.cumsum(edges[:-1], dtype=np.int8).astype(bool)
-    pixels = buf[keep].reshape(-1, size)
-    if not runs.any():
-        return pixels
-    if size in (1, 2, 4):  # repeat whole pixels as single machine words
-        word = {1: np.uint8, 2: np.uint16, 4: np.uint32}[size]
-        reps = np.repeat(np.where(runs, counts, 1), stored)
-        return np.repeat(pixels.view(word)[:, 0], reps).view(np.uint8).reshape(-1, size)
-    return np.repeat(pixels, np.repeat(np.where(runs, counts, 1), stored), axis=0)
+    total = int(counts.sum())
+    out = np.empty(total * size, np.uint8)
+    first = np.cumsum(counts) - counts  # output pixel where each packet begins
+    pixel = windows(buf, size)
+    raw_packets, run_packets = np.flatnonzero(~runs), np.flatnonzero(runs)
+    for b in range(int(counts.max()).bit_length() if total else 0):
+        w = 1 << b
+        block = windows(out, size * w, size)  # block[p]: output pixels p .. p + w - 1
+        for packets, run in ((raw_packets, False), (run_packets, True)):
+            k = packets[(counts[packets] & w) > 0]
+            before = counts[k] & (w - 1)  # pixels of the packet in lower-bit pieces
+            if not len(k):
+                continue
+            if run:
+                block[first[k] + before] = np.tile(pixel[starts[k]], w)
+            else:
+                block[first[k] + before] = windows(buf, size * w)[starts[k] + before * size]
+    return out.reshape(total, size)

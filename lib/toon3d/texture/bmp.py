@@ -164,13 +164,13 @@ def _palette(src: Bytes, h: dict, data_offset: int) -> np.ndarray:
 
 
 def _apply_palette(palette: np.ndarray, index: np.ndarray, bits: int) -> np.ndarray:
-    full = np.zeros((1 << bits, 4), np.uint8)  # indices past the palette read black
-    full[:len(palette), :3] = palette
+    full = np.zeros((1 << bits, 3), np.uint8)  # indices past the palette read black
+    full[:len(palette)] = palette
+    # np.take gathers uint8 indices several times faster than full[index] (which first
+    # converts them to intp), and copies each 3-byte colour as one item.
     if np.all(palette[:, :1] == palette):
-        return full[:, 0][index]
-    # One 4-byte word per colour: a single gather per pixel instead of three.
-    words = full.view("<u4")[:, 0][index]
-    return words.view(np.uint8).reshape(*index.shape, 4)[..., :3]
+        return np.take(full[:, 0], index)
+    return np.take(full, index, axis=0)
 
 
 def _raw(src: Bytes, h: dict, offset: int) -> np.ndarray:
@@ -242,68 +242,74 @@ def _rle(src: Bytes, h: dict, offset: int, method: str = "auto") -> np.ndarray:
 
 def _runs_vector(src: Bytes, h: dict, offset: int):
     """The runs of an RLE stream without a Python loop over opcodes: every
-    even offset's successor, :func:`chain` from the first, then the pen
+    2-byte slot's successor, :func:`chain` from the first, then the pen
     position before each opcode by (segmented) cumulative sums."""
     w, hgt, kind = h["width"], h["height"], h["compression"]
     unit = 3 if kind == _OS2_RLE24 else 1
-    rle4 = kind == BI_RLE4
     buf = np.frombuffer(src.data, np.uint8)
     n_bytes = len(buf)
-    p = offset + 2 * np.arange(max(0, (n_bytes - offset) // 2))  # every opcode has 2 bytes
-    n, c = buf[p].astype(np.int64), buf[p + 1].astype(np.int64)
-    b2 = np.where(p + 2 < n_bytes, buf[np.minimum(p + 2, n_bytes - 1)], 0).astype(np.int64)
-    b3 = np.where(p + 3 < n_bytes, buf[np.minimum(p + 3, n_bytes - 1)], 0).astype(np.int64)
-    run, eol, eob = n > 0, (n == 0) & (c == 0), (n == 0) & (c == 1)
-    delta, lit = (n == 0) & (c == 2), (n == 0) & (c >= 3)
-    length = np.where(rle4, (c + 1) // 2, c * unit)
-    advance = np.select([run, delta, lit], [2 if unit == 1 else 4, 4, 2 + length + (length & 1)], 2)
-    needs = np.select([run, delta, lit], [2 if unit == 1 else 4, 4, 2 + length], 2)
-    broken = p + needs > n_bytes
-    sink = len(p)
-    successor = np.where(eob | broken, sink, np.arange(len(p)) + advance // 2)
+    slots = max(0, (n_bytes - offset) // 2)  # every opcode starts on a 2-byte slot
+    op = buf[offset:offset + 2 * slots].reshape(slots, 2).astype(np.int64)
+    n, c = op[:, 0], op[:, 1]
+    length = (c + 1) // 2 if kind == BI_RLE4 else c * unit  # a literal block's bytes
+    # Slots to the next opcode: a run 1 (RLE24: 2), an end of line 1, a delta 2, a literal
+    # block 1 + its padded bytes / 2; the end of bitmap has no next opcode.
+    advance = np.where(n > 0, 1 if unit == 1 else 2,
+                       np.where(c >= 3, (3 + length) // 2, np.where(c == 2, 2, 1)))
+    successor = np.arange(slots) + advance
+    successor[(n == 0) & (c == 1)] = slots
     at = chain(successor, 0)
     if at is None:
         return None
-    dx = np.select([run[at], lit[at], delta[at]], [n[at], c[at], b2[at]], 0)
-    dy = np.select([eol[at], delta[at]], [1, b3[at]], 0)
+    n, c = n[at], c[at]
+    run, eol, delta, lit = n > 0, (n == 0) & (c == 0), (n == 0) & (c == 2), (n == 0) & (c >= 3)
+    # Only the last opcode of the chain can be cut off by the end of the file (its
+    # successor is past the end): it is never drawn.
+    pos = offset + 2 * at
+    needs = np.where(run, 2 if unit == 1 else 4, np.where(delta, 4, np.where(lit, 2 + length[at], 2)))
+    broken = len(at) > 0 and pos[-1] + needs[-1] > n_bytes
+    moves = pos[delta] + 2  # a delta's two bytes: right, up (a cut-off one reads as 0, 0)
+    right, up = (np.where(moves + i < n_bytes, buf[np.minimum(moves + i, n_bytes - 1)], 0)
+                 for i in (0, 1))
+    dx = np.where(run, n, np.where(lit, c, 0))
+    dx[delta] = right
+    dy = eol.astype(np.int64)
+    dy[delta] = up
     # The pen before each opcode (and after the last): y sums dy; x sums dx since the last
     # end of line, which puts the pen back at x = 0.
     y = np.concatenate([[0], np.cumsum(dy)])
     cx = np.concatenate([[0], np.cumsum(dx)])
-    reset = np.maximum.accumulate(np.concatenate([[0], np.where(eol[at], cx[1:], 0)]))
+    reset = np.maximum.accumulate(np.concatenate([[0], np.where(eol, cx[1:], 0)]))
     x = cx - reset
     done = (y >= hgt) | ((y == hgt - 1) & (x >= w))
-    if len(at) and broken[at[-1]]:
+    if broken:
         done = done[:-1]  # an opcode cut off by the end of the file is never drawn
     stop = int(np.argmax(done)) if done.any() else None
     if stop is None:
-        last = int(at[-1]) if len(at) else -1
-        if len(at) and eob[last]:
+        if len(at) and not (run[-1] or eol[-1] or delta[-1] or lit[-1]):
             stop = len(at) - 1  # the end-of-bitmap marker draws nothing
         else:
-            _truncated(src, offset, last, broken, successor, run, delta, length, n_bytes)
-    k = at[:stop]
-    draws = (run[k] | lit[k])
-    xs, ys = x[:stop][draws], y[:stop][draws]
-    k = k[draws]
-    take = np.minimum(np.where(run[k], n[k], c[k]), w - xs)
+            _truncated(src, offset, at, successor, broken, run, delta, length, n_bytes)
+    draws = np.flatnonzero(run[:stop] | lit[:stop])
+    xs, ys, r = x[draws], y[draws], run[draws]
+    take = np.minimum(np.where(r, n[draws], c[draws]), w - xs)
     keep = take > 0  # a run past the row's end is cut there (as Pillow does)
     dest = ys * w + xs
-    start = np.where(run[k], p[k] + 1, p[k] + 2)
-    return dest[keep], take[keep], start[keep], np.where(run[k], 0, 1)[keep]
+    start = pos[draws] + np.where(r, 1, 2)
+    return dest[keep], take[keep], start[keep], np.where(r, 0, 1)[keep]
 
 
-def _truncated(src, offset, last, broken, successor, run, delta, length, n_bytes):
+def _truncated(src, offset, at, successor, broken, run, delta, length, n_bytes):
     """Raise the error the opcode-by-opcode scan raises where the stream ends early."""
-    if last < 0 or not broken[last]:  # no room left for the next opcode
-        pos = offset if last < 0 else offset + 2 * int(successor[last])
+    if not len(at) or not broken:  # no room left for the next opcode
+        pos = offset if not len(at) else offset + 2 * int(successor[at[-1]])
         raise src.error("an RLE opcode or the end-of-bitmap marker", "the end of the file", pos)
-    pos = offset + 2 * last
-    if run[last]:
+    pos = offset + 2 * int(at[-1])
+    if run[-1]:
         raise src.error("a 3-byte RLE24 pixel", "the end of the file", pos + 1)
-    if delta[last]:
+    if delta[-1]:
         raise src.error("the two bytes of an RLE delta", "the end of the file", pos + 2)
-    raise src.error(f"{int(length[last])} bytes of literal RLE pixels", f"{n_bytes - pos - 2}",
+    raise src.error(f"{int(length[at[-1]])} bytes of literal RLE pixels", f"{n_bytes - pos - 2}",
                     pos + 2)
 
 

@@ -22,9 +22,11 @@ images give RGB or RGBA as their map's entries do.
 
 from __future__ import annotations
 
+from array import array
+
 import numpy as np
 
-from toon3d.texture._binary import Bytes, chain, check_size, expand_packets
+from toon3d.texture._binary import Bytes, check_size, expand_packets
 
 _FOOTER = b"TRUEVISION-XFILE.\x00"
 _KINDS = {1: "colour-mapped", 2: "true-colour", 3: "grey"}
@@ -68,31 +70,39 @@ def read_tga(source, name=None) -> np.ndarray:
     if bits == 1:
         row = (w + 7) // 8
         raw = np.unpackbits(src.array(pos, row * hgt, "1-bit pixels").reshape(hgt, row), axis=1)
-        image = raw[:, :w] * np.uint8(255)
+        image = _orient(raw[:, :w] * np.uint8(255), descriptor)
     else:
         size = (bits + 7) // 8
         if kind & 8:
             pixels = _rle(src, pos, w * hgt, size)
         else:
             pixels = src.array(pos, w * hgt * size, f"{w} x {hgt} pixels of {bits} bits")
-        pixels = pixels.reshape(hgt, w, size)
+        # Orient the stored pixels first: decoding them then writes the image in order.
+        pixels = _orient(pixels.reshape(hgt, w, size), descriptor)
         image = _decode(src, pixels, base, bits, palette, map_first)
-    if descriptor & 0x20 == 0:  # bottom-left origin: the first row stored is the bottom one
-        image = image[::-1]
-    if descriptor & 0x10:  # right-to-left rows
-        image = image[:, ::-1]
     if image.ndim == 3 and image.shape[2] == 4 and bits == 32 and _alpha_is_unused(src):
         image = image.copy()
         image[..., 3] = 255
     return np.ascontiguousarray(image)
 
 
+def _orient(image: np.ndarray, descriptor: int) -> np.ndarray:
+    """Stored rows (a view) top row first, left to right."""
+    if descriptor & 0x20 == 0:  # bottom-left origin: the first row stored is the bottom one
+        image = image[::-1]
+    if descriptor & 0x10:  # right-to-left rows
+        image = image[:, ::-1]
+    return image
+
+
 def _colours(px: np.ndarray, bits: int) -> np.ndarray:
     """Pixels of 15/16, 24 or 32 bits (BGR byte order) as RGB or RGBA."""
-    if bits == 24:
-        return px[..., 2::-1]
-    if bits == 32:
-        return px[..., [2, 1, 0, 3]]
+    if bits in (24, 32):
+        # Copy, then swap blue and red: single-channel copies are several times faster
+        # than copying px[..., 2::-1], whose inner loop is one 3-byte pixel.
+        out = px.copy()
+        out[..., 0], out[..., 2] = px[..., 2], px[..., 0]
+        return out
     v = px[..., 0].astype(np.uint16) | (px[..., 1].astype(np.uint16) << 8)
     rgb = [((v >> s) & 31).astype(np.uint16) * 255 // 31 for s in (10, 5, 0)]
     # Pillow's BGRA;15Z: the attribute bit set means transparent.
@@ -117,74 +127,68 @@ def _decode(src, pixels, base, bits, palette, map_first):
     return palette[index]
 
 
-#: Streams shorter than this are scanned packet by packet (it is faster there).
-VECTOR_SCAN_BYTES = 4096
+#: Bytes from one packet header to the next, by header byte, for each pixel size.
+_STEPS = {size: [1 + size if h & 0x80 else 1 + size * (h + 1) for h in range(256)]
+          for size in (1, 2, 3, 4)}
+#: Pixels in a packet, by header byte.
+_COUNTS = [(h & 0x7F) + 1 for h in range(256)]
 
 
-def _rle(src: Bytes, pos: int, n_pixels: int, size: int, method: str = "auto") -> np.ndarray:
-    """Run-length decoding: find the packets (each header's place depends on
-    the packet before it), then write every pixel with one vectorised gather.
+def _rle(src: Bytes, pos: int, n_pixels: int, size: int, method: str = "fast") -> np.ndarray:
+    """Run-length decoding: find the packets (each header's place depends on the
+    packet before it), then copy every pixel with a few vectorised span copies.
 
-    ``method`` picks how the packets are found: ``"loop"``, one at a time;
-    ``"vector"``, all at once by pointer doubling (:func:`chain`); ``"auto"``
-    the loop for short streams."""
-    if method == "vector" or (method == "auto" and len(src) - pos > VECTOR_SCAN_BYTES
-                              and _bytes_per_packet(src.data, pos, size) < 32):
-        found = _packets_vector(src, pos, n_pixels, size)
-        if found is not None:
-            starts, counts, steps = found
-            return expand_packets(src.data, starts, counts, steps == 0, size)
-    return _rle_loop(src, pos, n_pixels, size)
-
-
-def _bytes_per_packet(data: bytes, pos: int, size: int, sample: int = 256) -> float:
-    """The mean packet length over the first ``sample`` packets. Doubling costs
-    about log2(packets) passes over every byte, the loop one step per packet,
-    so the vectorised scan pays off only when packets are short."""
-    start, end = pos, len(data)
-    for _ in range(sample):
-        if pos >= end:
-            break
-        h = data[pos]
-        pos += 1 + (size if h & 0x80 else ((h & 0x7F) + 1) * size)
-    return (pos - start) / sample
-
-
-def _packets_vector(src: Bytes, pos: int, n_pixels: int, size: int):
-    """Every packet's pixel source, count and step, without a Python loop over
-    packets (None if the stream is too long for the doubling tables)."""
-    head = np.frombuffer(src.data, np.uint8)[pos:].astype(np.int64)
-    run = head >= 0x80
-    count = (head & 0x7F) + 1
-    ends = np.arange(len(head)) + 1 + np.where(run, size, count * size)  # one past each packet
-    at = chain(ends, 0)
-    if at is None:
-        return None
+    ``method="loop"`` decodes packet by packet instead (the reference the fast
+    way is tested against)."""
+    if method == "loop":
+        return _rle_loop(src, pos, n_pixels, size)
+    data, end = src.data, len(src.data)
+    at = _headers(data, pos, n_pixels, size)
     if not len(at):
         raise src.error(f"an RLE packet header ({n_pixels} pixels still to decode)",
                         "the end of the file", pos)
-    counts = count[at]
-    total = np.cumsum(counts)
+    head = np.frombuffer(data, np.uint8)[at]
+    run = head >= 0x80
+    count = (head & 0x7F).astype(np.int64) + 1
+    ends = at + 1 + np.where(run, size, count * size)  # one past each packet
+    total = np.cumsum(count)
     need = int(np.searchsorted(total, n_pixels)) + 1  # packets up to the one that fills the image
-    if need > len(at):  # the chain left the file before the image was full
-        last = int(at[-1])
-        if ends[last] > len(head):
-            n = int(count[last])
-            raise src.error(f"{'one pixel' if run[last] else f'{n} pixels'} of an RLE packet",
-                            f"{len(head) - last - 1} bytes", pos + last + 1)
-        raise src.error(f"an RLE packet header ({n_pixels - int(total[-1])} pixels still to decode)",
-                        "the end of the file", pos + int(ends[last]))
-    at, counts = at[:need], counts[:need].copy()
-    if ends[at[-1]] > len(head):
-        last, n = int(at[-1]), int(count[at[-1]])
+    last = min(need, len(at)) - 1
+    if ends[last] > end:  # only the last packet walked can run past the file's end
+        n = int(count[last])
         raise src.error(f"{'one pixel' if run[last] else f'{n} pixels'} of an RLE packet",
-                        f"{len(head) - last - 1} bytes", pos + last + 1)
-    counts[-1] -= int(total[need - 1]) - n_pixels  # a packet may not run past the image's end
-    return pos + at + 1, counts, np.where(run[at], 0, size)
+                        f"{end - int(at[last]) - 1} bytes", int(at[last]) + 1)
+    if need > len(at):  # the file ended before the image was full
+        raise src.error(f"an RLE packet header ({n_pixels - int(total[-1])} pixels still to decode)",
+                        "the end of the file", int(ends[-1]))
+    count = count[:need]
+    count[-1] -= int(total[need - 1]) - n_pixels  # a packet may not run past the image's end
+    return expand_packets(data, at[:need] + 1, count, run[:need], size)
+
+
+def _headers(data: bytes, pos: int, n_pixels: int, size: int) -> np.ndarray:
+    """The offsets of the packet headers from ``pos`` up to the one that fills
+    ``n_pixels``, or up to the end of the file.
+
+    This walk is the one sequential part of decoding, so it is kept to two
+    table look-ups and adds per packet (about 60 ns)."""
+    step, count = _STEPS[size], _COUNTS
+    heads = array("q")  # appends as fast as a list's, and numpy reads it without a copy
+    append = heads.append
+    done = 0
+    try:
+        while done < n_pixels:
+            header = data[pos]
+            append(pos)
+            pos += step[header]
+            done += count[header]
+    except IndexError:  # the walk reached the end of the file: no header at pos
+        pass
+    return np.frombuffer(heads, np.int64)
 
 
 def _rle_loop(src: Bytes, pos: int, n_pixels: int, size: int) -> np.ndarray:
-    """The packet-by-packet scan (the reference the vectorised one is tested against)."""
+    """The packet-by-packet scan (the reference the fast one is tested against)."""
     data, end = src.data, len(src.data)
     starts, counts, steps = [], [], []
     done = 0
