@@ -30,8 +30,6 @@ Book: ch. 2, pp. 23-25 (``CCanvas::DrawLine``).
 
 from __future__ import annotations
 
-import sys
-
 import numpy as np
 
 TIES = ("start", "end")
@@ -159,7 +157,7 @@ def lines_pixels(segments, *, ties: str = "start") -> tuple[np.ndarray, np.ndarr
       sum of ``steps + 1``. int32 when every coordinate fits in it (the usual
       case: half the memory traffic), int64 otherwise.
 
-    Coordinates below 2**19 take the fast path (:func:`_lines_pixels_packed`);
+    Coordinates below 2**19 take the fast path (:func:`_lines_pixels_lanes`);
     larger ones the exact int64 formula.
 
     Vectorised NumPy on the host: the output size depends on the data, so
@@ -168,10 +166,11 @@ def lines_pixels(segments, *, ties: str = "start") -> tuple[np.ndarray, np.ndarr
     _check_ties(ties)
     s = _segments(segments)
     steps = line_steps(s)
-    if int(np.abs(s).max(initial=0)) < 2 ** 19 and sys.byteorder == "little":
-        return _lines_pixels_packed(s, steps, ties)
+    size = int(np.abs(s).max(initial=0))
+    if size < 2 ** 19:
+        return _lines_pixels_lanes(s, steps, ties, size)
     pixels, seg = _lines_pixels_exact(s, steps, ties)
-    if int(np.abs(s).max(initial=0)) < 2 ** 31:
+    if size < 2 ** 31:
         pixels = pixels.astype(np.int32)
     return pixels, seg
 
@@ -193,78 +192,115 @@ def _lines_pixels_exact(s, steps, ties):
     return out, seg
 
 
-#: Pixels per block in :func:`_lines_pixels_packed` (its scratch arrays stay in cache).
+#: Pixels per block in :func:`_lines_pixels_lanes` (its scratch arrays stay in cache).
 _BLOCK = 1 << 15
 
 
-def _lines_pixels_packed(s, steps, ties):
+def _lines_pixels_lanes(s, steps, ties, extent):
     """The batch formula, fast, for coordinates below 2**19 in size.
 
-    Each output pixel, an (x, y) pair of int32, is read as one little-endian
-    int64 ``x + 2**32 y``, and that number is computed directly, in float64,
-    where it is an exact integer (below 2**53). Per segment it is
+    Every coordinate, x and y alike, is ``floor(m k + c)`` for per-segment
+    constants ``m``, ``c``: along the major axis ``m = +-1`` and
+    ``c = start + 1/2``; along the minor axis the pixel is
+    ``start + sign floor(t)``, ``t = (2 k a + bias) / (2 n)``
+    (:func:`line_pixel`), a multiple of ``1/(2n)``, so any value in
+    ``(t, t + 1/(2n))`` floors the same: ``m = sign 2a / (2n)`` and
+    ``c = start + [sign < 0] + sign (bias + 1/2) / (2n)`` aim at
+    ``t + 1/(4n)`` (a negative sign uses ``-floor(t) = floor(-t - d) + 1``,
+    ``0 < d <= 1/(2n)``). The constants are in int32 fixed point when the
+    values allow (:func:`_fixed_point_lanes`: canvases up to about 1024
+    pixels), in float64 otherwise (:func:`_float_lanes`, ~1.5x slower).
 
-        P0 + QK k + QM floor(v),   v = k 2a / (2n) + (bias + 1/2) / (2n),
-
-    with ``P0`` the start pixel, ``k`` the step, ``floor(v)`` the minor
-    offset (:func:`line_pixel`'s ``(2 k a + bias) // (2 n)``: the exact ``v``
-    is a multiple of ``1/(2n)`` plus ``1/(4n)``, so at least ``1/(4n)`` from
-    an integer, and float64 misses it by less than 2**-29) and ``QK``,
-    ``QM`` each ``+-1`` or ``+-2**32``: the steps along the major and minor
-    axis, in x (low word) or y (high word). A negative x would borrow from y,
-    so x is offset by 2**31 and the offset removed afterwards from the low
-    word alone (flipping its top bit).
-
-    Per block of segments, every per-segment constant is spread over its
-    pixels with ``np.repeat`` (a streaming copy, 4x faster than a gather):
-    a dozen passes over cache-sized arrays, and one write of the result.
+    The (x, y) pairs are computed as they are stored, one ``(M, 2)`` array,
+    by two ``np.repeat`` of per-segment ``(m_x, m_y)``, ``(c_x, c_y)`` over
+    cache-sized blocks: a multiply by the step ramp, an add, and the floor
+    written into the result. Within a block ``k`` is counted from the
+    block's first pixel, each ``c`` moved by its segment's first slot there.
     """
     count = steps + 1
     end = np.cumsum(count)
     start = end - count
     total = int(end[-1]) if len(end) else 0
-    dx, dy = s[:, 2] - s[:, 0], s[:, 3] - s[:, 1]
-    x_major = abs(dy) < abs(dx)
-    inv = 1.0 / np.maximum(2 * steps, 1)
-    slope = 2 * np.minimum(abs(dx), abs(dy)) * inv
-    base = ((steps - 1 if ties == "start" else steps) + 0.5) * inv
-    high = float(2 ** 32)
-    sx, sy = np.sign(dx).astype(np.float64), np.sign(dy).astype(np.float64)
-    qk = np.where(x_major, sx, high * sy)
-    qm = np.where(x_major, high * sy, sx)
-    negative = int(np.minimum(s[:, 0], s[:, 2]).min(initial=0)) < 0
-    x_offset = 2 ** 31 if negative else 0
-    p0 = (s[:, 0] + x_offset) + high * s[:, 1]
-    out = np.empty((total, 2), dtype=np.int32)
-    packed = out.view(np.int64).reshape(-1)
-    seg = np.repeat(np.arange(len(s), dtype=np.int32), count)
     cuts = np.searchsorted(end, np.arange(_BLOCK, total, _BLOCK), side="left") + 1
-    bounds = np.unique(np.concatenate([[0], cuts, [len(s)]]).clip(0, len(s)))
-    # Within a block, pixels are numbered from the block's first: shift each
-    # segment's constants by its first slot k0 there (for all blocks at once).
-    k0 = (start - start[bounds[:-1]][np.searchsorted(bounds, np.arange(len(s)), "right") - 1])
-    k0 = k0.astype(np.float64)
-    base -= k0 * slope
-    p0 -= k0 * qk
-    j = np.arange(int(count.max(initial=1)) + _BLOCK + 1, dtype=np.float64)
+    bounds = np.unique(np.concatenate([[0], cuts, [len(s)]]))
+    k0 = start - np.repeat(start[bounds[:-1]], np.diff(bounds))
+    # Per-lane constants as (2, N) rows (x, y): contiguous, so cheap to form.
+    ends = np.ascontiguousarray(s.T)
+    d = ends[2:] - ends[:2]
+    span = np.abs(d)
+    major = np.empty(d.shape, dtype=bool)
+    major[0] = span[1] < span[0]                           # x-major, as in bresenham
+    major[1] = ~major[0]
+    two_n = np.maximum(2 * steps, 1)
+    two_a = 2 * np.minimum(span[0], span[1])
+    bias = np.maximum(steps - 1 if ties == "start" else steps, 0)   # 0 for a point
+    n_max = int(steps.max(initial=0))
+    frac = max(1, (2 * n_max * (n_max + 1)).bit_length())
+    lanes = _fixed_point_lanes if (extent + 1) << frac <= 2 ** 31 else _float_lanes
+    m, c = lanes(ends[:2], d < 0, major, two_n, two_a, bias, frac)
+    c -= k0 * m
+    if m.dtype == np.int32:
+        c = (((c + 2 ** 31) & (2 ** 32 - 1)) - 2 ** 31).astype(np.int32)   # wrap, exactly
+    m, c = np.ascontiguousarray(m.T), np.ascontiguousarray(c.T)            # (N, 2), as stored
+    # The step ramp 0, 0, 1, 1, 2, 2, ... as (k, k) rows.
+    ramp = (np.arange(2 * (int(count.max(initial=1)) + _BLOCK), dtype=np.int32) >> 1)
+    ramp = ramp.astype(m.dtype, copy=False).reshape(-1, 2)
+    floor = m.dtype.kind == "f" and int(s.min(initial=0)) < 0    # else the cast truncates = floors
+    out = np.empty((total, 2), dtype=np.int32)
     for s0, s1 in zip(bounds[:-1], bounds[1:]):
-        c = count[s0:s1]
+        n = count[s0:s1]
         o = int(start[s0])
-        m = int(end[s1 - 1]) - o
-        jm = j[:m]
-        v = np.repeat(slope[s0:s1], c)
-        v *= jm
-        v += np.repeat(base[s0:s1], c)
-        np.floor(v, out=v)                                 # the minor offset
-        v *= np.repeat(qm[s0:s1], c)
-        major = np.repeat(qk[s0:s1], c)
-        major *= jm
-        v += major
-        v += np.repeat(p0[s0:s1], c)
-        np.copyto(packed[o:o + m], v, casting="unsafe")
-    if negative:
-        packed ^= 2 ** 31
+        pixels = int(end[s1 - 1]) - o
+        v = np.repeat(m[s0:s1], n, axis=0)
+        v *= ramp[:pixels]
+        v += np.repeat(c[s0:s1], n, axis=0)
+        if m.dtype == np.int32:
+            np.right_shift(v, frac, out=out[o:o + pixels])
+        else:
+            if floor:
+                np.floor(v, out=v)
+            np.copyto(out[o:o + pixels], v, casting="unsafe")
+    seg = np.repeat(np.arange(len(s), dtype=np.int32), count)
     return out, seg
+
+
+def _fixed_point_lanes(p0, negative, major, two_n, two_a, bias, frac):
+    """:func:`_lines_pixels_lanes`' constants ``(m, c)``, each ``(2, N)``, in
+    fixed point with ``frac`` fraction bits (``m`` int32, ``c`` int64), the
+    floor a right shift.
+
+    ``m`` and ``c`` are rounded to the nearest ``2**-frac``, which misses
+    ``t + 1/(4n)`` by at most ``(n + 1) / 2**(frac + 1)``: less than
+    ``1/(4n)`` when ``2**frac > 2 n (n + 1)``. Every value ``m k + c`` lies
+    within one pixel of the segment's ends, so below ``(extent + 1) 2**frac``
+    in size, which the caller checks fits int32. Moving ``c`` to the block's
+    first pixel can leave int32; the caller wraps it, exactly, because the
+    sum ``m k + c`` it enters fits.
+    """
+    one = 1 << frac
+    slope = ((two_a << frac) + two_n // 2) // two_n
+    offset = (((2 * bias + 1) << frac) + two_n) // (2 * two_n)
+    sign = 1 - 2 * negative
+    m = sign * _choose(major, one, slope)
+    c = (p0 << frac) + _choose(major, one // 2, negative * one + sign * offset)
+    return m.astype(np.int32), c
+
+
+def _float_lanes(p0, negative, major, two_n, two_a, bias, frac):
+    """:func:`_lines_pixels_lanes`' constants ``(m, c)`` in float64, the floor
+    a cast. The values ``m k + c`` are below 2**20 and at least ``1/(4n)``
+    (2**-21) from an integer; float64 misses them by less than 2**-29."""
+    offset = (bias + 0.5) / two_n
+    sign = 1 - 2 * negative
+    m = sign * _choose(major, 1.0, two_a / two_n)
+    c = p0 + _choose(major, 0.5, negative + sign * offset)
+    return m, c
+
+
+def _choose(mask, a, b):
+    """``np.where(mask, a, b)`` as ``mask a + ~mask b``: exact (one term is
+    0), and branch-free, so several times faster on a random mask."""
+    return mask * a + ~mask * b
 
 
 def tie_steps(x0: int, y0: int, x1: int, y1: int) -> np.ndarray:
