@@ -182,19 +182,23 @@ def test_coordinates_beyond_the_fast_path_stay_int32_and_exact():
         np.testing.assert_array_equal(seg, seg2)
 
 
-@pytest.mark.parametrize("lo, hi", [
-    (0, 1024),                   # int32 fixed point at its limit: (1023 + 1) 2**21 = 2**31
-    (-511, 512),                 # int32 fixed point, negative coordinates
-    (0, 2048),                   # float64 lanes, the cast floors
-    (-(2 ** 19) + 1, 2 ** 19),   # float64 lanes at the fast path's largest coordinates
+@pytest.mark.parametrize("lo, hi, n", [
+    (0, 1024, 400),                  # int32 fixed point at its limit: (1023 + 1) 2**21 = 2**31
+    (-511, 512, 400),                # int32 fixed point, negative coordinates
+    (0, 2048, 400),                  # float64 lanes, the cast floors
+    (-(2 ** 19) + 1, 2 ** 19, 20),   # float64 lanes at the fast path's largest coordinates
 ])
-def test_fast_path_lanes_agree_with_the_exact_formula(lo, hi):
+def test_fast_path_lanes_agree_with_the_exact_formula(lo, hi, n):
+    """n lines of which a fifth each are the longest (both diagonals), points
+    and horizontal; at +-2**19 a line has up to 2**20 pixels, so few lines
+    (20 of them are ~10M pixels; 400 took 20 GB)."""
     rng = np.random.default_rng(14)
-    s = rng.integers(lo, hi, (400, 4))
-    s[:20] = [lo, lo, hi - 1, hi - 1]            # the longest lines, both ways
-    s[20:40] = [hi - 1, lo, lo, hi - 1]
-    s[40:60, 2:] = s[40:60, :2]                  # points
-    s[60:80, 3] = s[60:80, 1]                    # horizontal
+    s = rng.integers(lo, hi, (n, 4))
+    q = n // 20
+    s[:q] = [lo, lo, hi - 1, hi - 1]             # the longest lines, both ways
+    s[q:2 * q] = [hi - 1, lo, lo, hi - 1]
+    s[2 * q:3 * q, 2:] = s[2 * q:3 * q, :2]      # points
+    s[3 * q:4 * q, 3] = s[3 * q:4 * q, 1]        # horizontal
     for ties in raster.lines.TIES:
         fast, seg = raster.lines_pixels(s, ties=ties)
         exact, seg2 = raster.lines._lines_pixels_exact(s, raster.line_steps(s), ties)
