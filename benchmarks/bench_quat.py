@@ -10,31 +10,13 @@ measured here with a NumPy copy of the same size.
 
 from __future__ import annotations
 
-import time
 
 import jax
 import numpy as np
 
+from benchmarks.timing import best_of, copy_bandwidth
+
 N = 1_000_000
-
-
-def best_of(f, repeats=7):
-    """The fastest of ``repeats`` runs of ``f()``, in seconds (after one warm-up)."""
-    f()
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t0)
-    return min(times)
-
-
-def bandwidth(nbytes):
-    """Bytes per second of a plain copy (read + write) of ``nbytes``."""
-    src = np.random.default_rng(0).random(nbytes // 8)
-    dst = np.empty_like(src)
-    t = best_of(lambda: np.copyto(dst, src))
-    return 2 * nbytes / t
 
 
 def run(dtype):
@@ -68,7 +50,7 @@ def run(dtype):
     assert np.allclose(np.asarray(rot(j0, jv)), r0.apply(v), atol=tol * 10)
 
     item = np.dtype(dtype).itemsize
-    bw = bandwidth(N * 4 * 8)
+    bw = copy_bandwidth(N * 4 * 8)
     floor_mul = N * (4 + 4 + 4) * item / bw
     floor_rot = N * (4 + 3 + 3) * item / bw
     return [("multiply", t_scipy_mul, t_mul, floor_mul), ("rotate", t_scipy_rot, t_rot, floor_rot)], bw

@@ -19,32 +19,12 @@
 
 from __future__ import annotations
 
-import time
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
-
-def best_of(f, repeats=5):
-    """The fastest of ``repeats`` runs of ``f()`` in seconds, after a warm-up."""
-    jax.block_until_ready(f())
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        jax.block_until_ready(f())
-        times.append(time.perf_counter() - t0)
-    return min(times)
-
-
-def bandwidth(nbytes):
-    """Bytes per second of writing ``nbytes`` into a fresh array (what a new
-    result costs: the pages are touched for the first time)."""
-    def fresh():
-        a = np.empty(nbytes // 8)
-        a.fill(1.0)
-        return a
-    return nbytes / best_of(fresh)
+from benchmarks.timing import best_of, write_bandwidth
 
 
 def lines():
@@ -66,7 +46,7 @@ def lines():
     t_peer = best_of(peer)
     t_ours = best_of(lambda: raster.lines_pixels(segs, ties="end"))
     nbytes = ours.nbytes + seg.nbytes
-    floor = nbytes / bandwidth(nbytes)
+    floor = nbytes / write_bandwidth(nbytes)
     print(f"lines_pixels, 10k lines, {len(ours) / 1e6:.1f}M pixels: {1e3 * t_ours:.1f} ms; "
           f"skimage.draw.line loop {1e3 * t_peer:.1f} ms; ratio {t_peer / t_ours:.1f}x (goal 10x); "
           f"writing the output alone takes {1e3 * floor:.1f} ms "

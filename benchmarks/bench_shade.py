@@ -19,18 +19,9 @@ import time
 
 import numpy as np
 
+from benchmarks.timing import best_of
+
 SIZE = 512
-
-
-def best_of(f, repeats=7):
-    """The fastest of ``repeats`` runs of ``f()``, in seconds (after one warm-up)."""
-    f()
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t0)
-    return min(times)
 
 
 def scene():

@@ -51,51 +51,12 @@ float32, the library's default.
 
 from __future__ import annotations
 
-import statistics
-import time
 
 import numpy as np
 
+from benchmarks.timing import copy_bandwidth, cores_used, interleaved_medians, median_of
+
 V, K, J = 100_000, 4, 60
-
-
-def _median_time(fn, repeat=15, warmup=2):
-    for _ in range(warmup):
-        fn()
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
-
-
-def _interleaved_median_times(fns, repeat=41, warmup=2):
-    """The median time of each of ``fns`` (name -> callable), calling them in
-    turn, ``repeat`` rounds."""
-    for fn in fns.values():
-        for _ in range(warmup):
-            fn()
-    times = {name: [] for name in fns}
-    for _ in range(repeat):
-        for name, fn in fns.items():
-            t0 = time.perf_counter()
-            fn()
-            times[name].append(time.perf_counter() - t0)
-    return {name: statistics.median(t) for name, t in times.items()}
-
-
-def _cores_used(fn, calls=40):
-    """This process's CPU time over wall time while calling ``fn``: how many
-    cores XLA's thread pool actually got (the machine is shared)."""
-    import os
-
-    fn()
-    c0, t0 = os.times(), time.perf_counter()
-    for _ in range(calls):
-        fn()
-    c1, t1 = os.times(), time.perf_counter()
-    return (c1.user - c0.user + c1.system - c0.system) / (t1 - t0)
 
 
 def _rig(seed=0):
@@ -205,17 +166,6 @@ def stream_only(points, joints, weights, mats):
     return points * s[:, None]
 
 
-def copy_bandwidth(nbytes: int) -> float:
-    """Bytes per second of ``dst[:] = src`` (each byte read once, written once)
-    on arrays of ``nbytes`` each, the best of many repetitions."""
-    src = np.ones(nbytes // 4, np.float32)
-    dst = np.empty_like(src)
-    reps = max(3, int(2e8 // max(nbytes, 1)))
-    best = min(_median_time(lambda: np.copyto(dst, src), repeat=5, warmup=1) for _ in range(3))
-    del reps
-    return 2 * src.nbytes / best
-
-
 def main():
     import os
 
@@ -233,7 +183,7 @@ def main():
     err = np.abs(got - want).max()
     assert err < 1e-4, f"JAX and NumPy disagree by {err}"
 
-    t_np = _median_time(lambda: numpy_lbs(points, joints, weights, mats), repeat=5, warmup=1)
+    t_np = median_of(lambda: numpy_lbs(points, joints, weights, mats), repeats=5, warmup=1)
     compiled = {"library": f}
     for name, fn, check in (("previous: clamped look-ups", clamped_lookups, True),
                             ("apply, then blend", apply_then_blend, True),
@@ -248,10 +198,10 @@ def main():
         compiled[name] = g
     # The machine is shared, so its load changes within a run: time the JAX
     # versions round-robin so that every one sees the same conditions.
-    others = _interleaved_median_times({k: (lambda g=g: g(*args).block_until_ready())
+    others = interleaved_medians({k: (lambda g=g: g(*args).block_until_ready())
                                         for k, g in compiled.items()})
     t_jax = others.pop("library")
-    cores = _cores_used(lambda: f(*args).block_until_ready())
+    cores = cores_used(lambda: f(*args).block_until_ready())
     fusions = f.lower(*args).compile().as_text().split("ENTRY", 1)[1].count(" fusion(")
 
     moved = (points.nbytes + joints.nbytes + weights.nbytes + mats.nbytes

@@ -20,23 +20,13 @@ from __future__ import annotations
 
 import io
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
 
+from benchmarks.timing import best_of
+
 IMAGES = Path(__file__).resolve().parents[2] / "shared" / "data" / "images"
-
-
-def best_of(f, repeats=15):
-    """The fastest of ``repeats`` runs of ``f()``, in seconds (after one warm-up)."""
-    f()
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t0)
-    return min(times)
 
 
 def large_rle_files(folder: Path) -> list[Path]:
@@ -91,9 +81,9 @@ def main():
             if theirs.dtype == bool:
                 theirs = theirs.astype(np.uint8) * 255
             assert ours.shape[:2] == theirs.shape[:2], path.name
-            t_ours = best_of(lambda: read_image(path))
-            t_sk = best_of(lambda: skimage.io.imread(path))
-            t_io = best_of(lambda: iio.imread(path))
+            t_ours = best_of(lambda: read_image(path), 15)
+            t_sk = best_of(lambda: skimage.io.imread(path), 15)
+            t_io = best_of(lambda: iio.imread(path), 15)
             ratios.append((t_sk / t_ours, t_io / t_ours))
             print(f"{path.name:28s} {t_ours * 1e6:7.0f}us {t_sk * 1e6:7.0f}us {t_io * 1e6:7.0f}us"
                   f"  {t_sk / t_ours:5.2f}x {t_io / t_ours:5.2f}x")
