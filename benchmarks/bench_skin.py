@@ -45,6 +45,30 @@ gathers (``vgatherdps``) 0.63 ms, a 64-entry table held in registers and read
 with ``vpermt2ps`` 0.38 ms; on two cores that would be about 1.7x and 1x the
 same-size bound. So within 2x of the bound needs instructions XLA:CPU does
 not generate here; the library is as close as its scalar code gets.
+
+Tried after that (jaxlib 0.10.2, Sapphire Rapids with AVX-512, GDS "not
+affected"), none of which gave a hardware gather or a register permute.
+No CPU that ``--xla_cpu_max_isa`` can select got a ``llvm.masked.gather``
+in the optimised IR: not sapphirerapids (the host), skylake-avx512,
+cascadelake, cooperlake or haswell. That fits LLVM's prefer-no-gather tuning
+on these Intel targets, and haswell lacks fast-gather. XLA builds its target
+from the host's name and features and has no ``-mattr`` or tuning
+override.
+``--xla_backend_extra_options`` does reach LLVM (an unknown option is
+reported), but ``-force-target-supports-gather-scatter-ops``,
+``-force-vector-width=16``, ``-vectorize-slp``, ``--xla_cpu_prefer_vector_width=512``
+and ``--xla_cpu_enable_fast_math`` left the library loop scalar. LLVM's
+remark on that loop: "cannot identify array bounds". The peers that LLVM does
+vectorise still got scalar loads plus ``vinsertps``. Their times, each against
+the library measured in the same process: ``vectorised look-ups`` 1.5x,
+``take_along_axis`` on a broadcast table 1.9x, 16-lane at width 512 1.7x.
+``--xla_cpu_use_fusion_emitters=false`` made the library 1.5-2.6x slower
+(measured in separate processes while the machine's load changed).
+Rows of a (64, 16) table gathered into a (V, 4) or (V, 3) output
+stayed scalar (1.3-1.9x). A uint64 look-up of two packed entries needs
+``jax_enable_x64``: without it the uint64 is silently uint32, and the
+results are wrong.
+
 float32, the library's default.
 ``python -m benchmarks bench_skin``.
 """
