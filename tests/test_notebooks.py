@@ -66,3 +66,26 @@ def test_notebook_matches_its_percent_source(source):
     got = notebooks.read(matches[0])
     assert [(c.cell_type, c.source) for c in got.cells] == [(c.cell_type, c.source) for c in want.cells], \
         f"{matches[0].name} differs from {source.name}: run tools/py2nb.py"
+
+
+def _notebook(tmp_path, *sources):
+    import nbformat
+
+    path = tmp_path / "broken.ipynb"
+    nbformat.write(nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(s) for s in sources]),
+                   path)
+    return path
+
+
+@pytest.mark.notebook
+def test_a_failing_cell_names_the_notebook_and_the_error(tmp_path):
+    path = _notebook(tmp_path, "x = 1", "raise ValueError('the third pixel is wrong')")
+    with pytest.raises(notebooks.NotebookError, match="(?s)broken.ipynb.*the third pixel is wrong"):
+        notebooks.execute(path)
+
+
+@pytest.mark.notebook
+def test_a_cell_over_its_timeout_stops_the_run(tmp_path):
+    path = _notebook(tmp_path, "import time; time.sleep(30)")
+    with pytest.raises(notebooks.NotebookError, match="broken.ipynb"):
+        notebooks.execute(path, timeout=2)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import sys
+import tempfile
 from pathlib import Path
 
 import nbformat
@@ -49,14 +50,20 @@ def execute(path: str | Path, timeout: int = CELL_TIMEOUT) -> nbformat.NotebookN
     from nbclient import NotebookClient
     from nbclient.exceptions import CellExecutionError, CellTimeoutError
 
+    from traitlets.config import Config
+
     path = Path(path)
     nb = read(path)
-    client = NotebookClient(nb, timeout=timeout, kernel_name="python3",
-                            resources={"metadata": {"path": str(path.parent.resolve())}})
-    try:
-        client.execute(env=kernel_env())
-    except (CellExecutionError, CellTimeoutError) as e:
-        raise NotebookError(f"{path}: {e}") from None
+    # The kernel talks over local sockets in a private folder, not TCP ports
+    # any process on the machine could connect to.
+    with tempfile.TemporaryDirectory(prefix="toon3d-kernel-") as sockets:
+        ipc = Config({"KernelManager": {"transport": "ipc", "ip": str(Path(sockets) / "kernel")}})
+        client = NotebookClient(nb, timeout=timeout, kernel_name="python3", config=ipc,
+                                resources={"metadata": {"path": str(path.parent.resolve())}})
+        try:
+            client.execute(env=kernel_env())
+        except (CellExecutionError, CellTimeoutError) as e:
+            raise NotebookError(f"{path}: {e}") from None
     return nb
 
 
