@@ -35,8 +35,7 @@ from toon3d.io import FormatError
 
 jax.config.update("jax_enable_x64", True)
 np.set_printoptions(precision=3, suppress=True)
-DATA = Path("..").resolve().parent / "shared" / "data"  # the real-world test images
-assert DATA.is_dir(), f"the shared data folder is missing: expected {DATA}"
+DATA = Path("data")  # real-world test images (credits: data/README.md)
 
 # %% [markdown]
 # ## Notation

@@ -41,7 +41,7 @@ from toon3d.view import animation as va
 
 jax.config.update("jax_enable_x64", True)
 np.set_printoptions(precision=4, suppress=True)
-DATA = Path("../../shared/data")
+DATA = Path("data")  # real-world LightWave and glTF files (credits: data/README.md)
 
 # %% [markdown]
 # ## Notation
