@@ -39,13 +39,17 @@ bench: $(STAMP)
 exercises: $(STAMP)
 	$(BIN)/toon3d exercises build
 
-## make binder-check: a fresh venv from binder/ alone, executing the ready notebooks
+## make binder-check: what Binder builds — the tracked files alone, copied where no
+## ../shared lies beside them, and a fresh venv from binder/ — executing the ready notebooks
+BINDER_DIR := $(or $(TMPDIR),/tmp)/toon3d-binder-check
 binder-check:
-	rm -rf .venv-binder
-	$(PYTHON) -m venv .venv-binder
-	.venv-binder/bin/python -m pip install --quiet --disable-pip-version-check -r binder/requirements.txt
-	PATH="$(CURDIR)/.venv-binder/bin:$$PATH" sh binder/postBuild
-	TOON3D_STATIC=1 .venv-binder/bin/toon3d book execute
+	rm -rf $(BINDER_DIR) && mkdir -p $(BINDER_DIR)
+	git ls-files -z | tar --null -T - -cf - | tar -C $(BINDER_DIR) -xf -
+	cd $(BINDER_DIR) && $(PYTHON) -m venv .venv-binder
+	cd $(BINDER_DIR) && .venv-binder/bin/python -m pip install --quiet --disable-pip-version-check -r binder/requirements.txt
+	cd $(BINDER_DIR) && PATH="$(BINDER_DIR)/.venv-binder/bin:$$PATH" sh binder/postBuild
+	cd $(BINDER_DIR) && TOON3D_STATIC=1 .venv-binder/bin/toon3d book execute
+	@echo "binder-check passed in $(BINDER_DIR)"
 
 ## make lock: rewrite binder/requirements.txt from constraints.txt
 lock: $(STAMP)
