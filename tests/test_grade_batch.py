@@ -281,3 +281,85 @@ def test_a_killed_worker_is_replaced_and_loses_no_grade(tmp_path):
     assert {s: float(r["total"]) for s, r in table.items()} == {
         f"s{i}": 10.0 if i % 2 == 0 else wrong for i in range(6)}
     assert all(r["error"] == "" for r in table.values()), table
+
+
+GRADE_WITH_ONLY = """
+import json, sys
+from importlib import metadata
+from pathlib import Path
+
+allowed = set(json.loads(sys.argv[2]))
+owners = metadata.packages_distributions()
+norm = lambda d: d.lower().replace("_", "-").replace(".", "-")
+
+
+class NotInstalled:
+    \"\"\"Modules of distributions Gradescope's image would not have fail to
+    import, as they would there.\"\"\"
+    refused = set()
+
+    def find_spec(self, name, path=None, target=None):
+        dists = {norm(d) for d in owners.get(name.split(".")[0], [])}
+        if dists and not dists & allowed:
+            self.refused.add(name.split(".")[0])
+            raise ModuleNotFoundError(f"No module named {name!r} (not in the bundle)")
+        return None
+
+
+sys.meta_path.insert(0, NotInstalled())
+try:
+    import pyvista  # installed here, not in the bundle: the fence must stop it
+    raise SystemExit("the fence let pyvista through")
+except ModuleNotFoundError:
+    pass
+from toon3d import book
+from toon3d.grade import grade
+
+root = Path(sys.argv[1])
+for ex in book.load().exercises:
+    r = grade(root / "solutions" / f"{ex.id}.ipynb", ex.id)
+    assert r.score == r.max_score, (ex.id, r.table())
+print(json.dumps(sorted(NotInstalled.refused)))
+"""
+
+
+def _with_dependencies(names):
+    """The distributions ``names`` install: themselves and, recursively, their
+    unconditional requirements."""
+    import re
+    from importlib import metadata
+
+    seen, todo = set(), [re.sub(r"[-_.]+", "-", n).lower() for n in names]
+    while todo:
+        name = todo.pop()
+        if name in seen:
+            continue
+        seen.add(name)
+        try:
+            requires = metadata.requires(name) or []
+        except metadata.PackageNotFoundError:
+            continue
+        for req in requires:
+            if "extra ==" in req:
+                continue
+            todo.append(re.sub(r"[-_.]+", "-", re.match(r"[A-Za-z0-9_.-]+", req).group(0)).lower())
+    return seen
+
+
+def test_gradescope_requirements_are_enough_to_grade_every_exercise():
+    """Gradescope's image has only what setup.sh installs: with every other
+    distribution made unimportable, each exercise's solution still gets full
+    marks (02-bresenham's oracle, scikit-image, was once missing)."""
+    import re
+
+    from toon3d.grade import gradescope
+
+    bundled = {re.sub(r"[-_.]+", "-", line.split("==")[0]).lower()
+               for line in gradescope._requirements().split()}
+    assert bundled == {re.sub(r"[-_.]+", "-", n).lower() for n in gradescope.REQUIREMENTS}
+    allowed = sorted(_with_dependencies(bundled) | {"toon3d"})
+    proc = subprocess.run([sys.executable, "-c", GRADE_WITH_ONLY,
+                           str(Path(__file__).resolve().parents[1]), json.dumps(allowed)],
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "pyvista" in json.loads(proc.stdout.splitlines()[-1])  # the fence held

@@ -23,8 +23,10 @@ import zipfile
 from importlib import metadata
 from pathlib import Path
 
+#: What grading any exercise imports (with these packages' own dependencies); a
+#: test grades every exercise with nothing else importable.
 REQUIREMENTS = ("numpy", "jax", "jaxlib", "scipy", "hypothesis", "nbformat", "matplotlib",
-                "optax")
+                "optax", "scikit-image")
 
 SETUP = """#!/usr/bin/env bash
 # Gradescope runs this once, when it builds the autograder image.
