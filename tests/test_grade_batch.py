@@ -323,41 +323,21 @@ print(json.dumps(sorted(NotInstalled.refused)))
 """
 
 
-def _with_dependencies(names):
-    """The distributions ``names`` install: themselves and, recursively, their
-    unconditional requirements."""
-    import re
-    from importlib import metadata
-
-    seen, todo = set(), [re.sub(r"[-_.]+", "-", n).lower() for n in names]
-    while todo:
-        name = todo.pop()
-        if name in seen:
-            continue
-        seen.add(name)
-        try:
-            requires = metadata.requires(name) or []
-        except metadata.PackageNotFoundError:
-            continue
-        for req in requires:
-            if "extra ==" in req:
-                continue
-            todo.append(re.sub(r"[-_.]+", "-", re.match(r"[A-Za-z0-9_.-]+", req).group(0)).lower())
-    return seen
-
-
 def test_gradescope_requirements_are_enough_to_grade_every_exercise():
     """Gradescope's image has only what setup.sh installs: with every other
     distribution made unimportable, each exercise's solution still gets full
     marks (02-bresenham's oracle, scikit-image, was once missing)."""
     import re
+    from importlib import metadata
 
     from toon3d.grade import gradescope
 
-    bundled = {re.sub(r"[-_.]+", "-", line.split("==")[0]).lower()
-               for line in gradescope._requirements().split()}
-    assert bundled == {re.sub(r"[-_.]+", "-", n).lower() for n in gradescope.REQUIREMENTS}
-    allowed = sorted(_with_dependencies(bundled) | {"toon3d"})
+    pins = dict(line.split("==") for line in gradescope._requirements().split())
+    assert {re.sub(r"[-_.]+", "-", n).lower() for n in gradescope.REQUIREMENTS} <= set(pins)
+    for name, version in pins.items():  # every dependency pinned, as tested here
+        assert metadata.version(name) == version
+    assert len(pins) > 2 * len(gradescope.REQUIREMENTS)
+    allowed = sorted(set(pins) | {"toon3d"})
     proc = subprocess.run([sys.executable, "-c", GRADE_WITH_ONLY,
                            str(Path(__file__).resolve().parents[1]), json.dumps(allowed)],
                           capture_output=True, text=True, timeout=600)

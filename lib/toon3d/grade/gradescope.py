@@ -56,14 +56,35 @@ exec "$PYTHON" -m toon3d.grade.gradescope run --root "$ROOT" --exercise {exercis
 """
 
 
-def _requirements() -> str:
-    lines = []
-    for name in REQUIREMENTS:
+def dependency_closure(names) -> dict[str, str]:
+    """``{distribution: installed version}`` for ``names`` and, recursively,
+    everything they require on this platform (extras left out): the exact set
+    the grading here was tested with. Names not installed are skipped."""
+    from packaging.requirements import Requirement
+    from packaging.utils import canonicalize_name
+
+    found: dict[str, str] = {}
+    todo = [canonicalize_name(n) for n in names]
+    while todo:
+        name = todo.pop()
+        if name in found:
+            continue
         try:
-            lines.append(f"{name}=={metadata.version(name)}")
+            found[name] = metadata.version(name)
         except metadata.PackageNotFoundError:
-            pass
-    return "\n".join(lines) + "\n"
+            continue
+        for line in metadata.requires(name) or []:
+            req = Requirement(line)
+            if req.marker is None or req.marker.evaluate({"extra": ""}):
+                todo.append(canonicalize_name(req.name))
+    return found
+
+
+def _requirements() -> str:
+    """requirements.txt for setup.sh: :data:`REQUIREMENTS` and their
+    dependencies, each pinned to the version installed here."""
+    pins = dependency_closure(REQUIREMENTS)
+    return "".join(f"{name}=={version}\n" for name, version in sorted(pins.items()))
 
 
 def _add_tree(zf: zipfile.ZipFile, folder: Path, prefix: str) -> None:
