@@ -96,8 +96,10 @@ def test_killed_batch_resumes_without_losing_or_regrading(tmp_path):
     proc.wait()
     done = {p.parent.name: p.stat().st_mtime_ns for p in out.glob("*/grade.json")}
     assert 2 <= len(done) < 6
-    table = read_csv(out / "grades.csv")  # readable, whole, at any moment
-    assert set(done) <= set(table)
+    # grades.csv is readable and whole at any moment; it is rewritten just after
+    # each grade.json, so a kill between the two leaves a row for the rerun to add
+    table = read_csv(out / "grades.csv")
+    assert set(table) <= set(done) and len(table) >= len(done) - 2
 
     rerun = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert rerun.returncode == 0, rerun.stderr
