@@ -28,7 +28,8 @@ test: $(STAMP)
 
 ## make lab: JupyterLab on the chapters, interactive 3D views
 lab: $(STAMP)
-	env -u TOON3D_STATIC -u VTK_DEFAULT_OPENGL_WINDOW -u MPLBACKEND $(BIN)/jupyter lab chapters/
+	env -u TOON3D_STATIC -u VTK_DEFAULT_OPENGL_WINDOW -u MPLBACKEND $(BIN)/jupyter lab chapters/ \
+	    $(if $(filter 0,$(shell id -u)),--allow-root)  # containers often run as root
 
 ## make bench: the benchmarks, each printing its ratio against its peer
 bench: $(STAMP)
