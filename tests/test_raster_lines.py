@@ -158,28 +158,34 @@ def test_batch_shape_errors():
     assert p.shape == (0, 2) and s.shape == (0,)
 
 
+def _fast_and_exact(s):
+    """For each tie rule, ``lines_pixels(s)`` (int32) against the exact int64
+    formula: the same pixels, in the same order, for the same segments.
+    Returns the (fast, exact) pixel pairs."""
+    pairs = []
+    for ties in raster.lines.TIES:
+        fast, seg = raster.lines_pixels(s, ties=ties)
+        exact, seg2 = raster.lines._lines_pixels_exact(s, raster.line_steps(s), ties)
+        assert fast.dtype == np.int32
+        np.testing.assert_array_equal(fast, exact)
+        np.testing.assert_array_equal(seg, seg2)
+        pairs.append((fast, exact))
+    return pairs
+
+
 def test_fast_and_exact_batch_paths_agree():
     rng = np.random.default_rng(12)
     s = rng.integers(-3000, 3000, (3000, 4))
     s[:300, 2] = s[:300, 0]
-    for ties in raster.lines.TIES:
-        fast, seg = raster.lines_pixels(s, ties=ties)
-        exact, seg2 = raster.lines._lines_pixels_exact(s, raster.line_steps(s), ties)
-        assert fast.dtype == np.int32 and exact.dtype == np.int64
-        np.testing.assert_array_equal(fast, exact)
-        np.testing.assert_array_equal(seg, seg2)
+    for fast, exact in _fast_and_exact(s):
+        assert exact.dtype == np.int64
 
 
 def test_coordinates_beyond_the_fast_path_stay_int32_and_exact():
     rng = np.random.default_rng(13)
     s = rng.integers(-2 ** 21, 2 ** 21, (300, 4))
     s[:, 2:] = s[:, :2] + rng.integers(-60, 60, (300, 2))      # short lines far out
-    for ties in raster.lines.TIES:
-        pixels, seg = raster.lines_pixels(s, ties=ties)
-        exact, seg2 = raster.lines._lines_pixels_exact(s, raster.line_steps(s), ties)
-        assert pixels.dtype == np.int32
-        np.testing.assert_array_equal(pixels, exact)
-        np.testing.assert_array_equal(seg, seg2)
+    _fast_and_exact(s)
 
 
 @pytest.mark.parametrize("lo, hi, n", [
@@ -189,8 +195,8 @@ def test_coordinates_beyond_the_fast_path_stay_int32_and_exact():
     (-(2 ** 19) + 1, 2 ** 19, 20),   # float64 lanes at the fast path's largest coordinates
 ])
 def test_fast_path_lanes_agree_with_the_exact_formula(lo, hi, n):
-    """n lines of which a fifth each are the longest (both diagonals), points
-    and horizontal; at +-2**19 a line has up to 2**20 pixels, so few lines
+    """n lines of which a twentieth each are the longest (both diagonals),
+    points and horizontal; at +-2**19 a line has up to 2**20 pixels, so few lines
     (20 of them are ~10M pixels; 400 took 20 GB)."""
     rng = np.random.default_rng(14)
     s = rng.integers(lo, hi, (n, 4))
@@ -199,9 +205,4 @@ def test_fast_path_lanes_agree_with_the_exact_formula(lo, hi, n):
     s[q:2 * q] = [hi - 1, lo, lo, hi - 1]
     s[2 * q:3 * q, 2:] = s[2 * q:3 * q, :2]      # points
     s[3 * q:4 * q, 3] = s[3 * q:4 * q, 1]        # horizontal
-    for ties in raster.lines.TIES:
-        fast, seg = raster.lines_pixels(s, ties=ties)
-        exact, seg2 = raster.lines._lines_pixels_exact(s, raster.line_steps(s), ties)
-        assert fast.dtype == np.int32
-        np.testing.assert_array_equal(fast, exact)
-        np.testing.assert_array_equal(seg, seg2)
+    _fast_and_exact(s)
