@@ -329,13 +329,14 @@ def test_gradescope_requirements_are_enough_to_grade_every_exercise():
     """Gradescope's image has only what setup.sh installs: with every other
     distribution made unimportable, each exercise's solution still gets full
     marks (02-bresenham's oracle, scikit-image, was once missing)."""
-    import re
     from importlib import metadata
+
+    from packaging.utils import canonicalize_name
 
     from toon3d.grade import gradescope
 
     pins = dict(line.split("==") for line in gradescope._requirements().split())
-    assert {re.sub(r"[-_.]+", "-", n).lower() for n in gradescope.REQUIREMENTS} <= set(pins)
+    assert {canonicalize_name(n) for n in gradescope.REQUIREMENTS} <= set(pins)
     for name, version in pins.items():  # every dependency pinned, as tested here
         assert metadata.version(name) == version
     assert len(pins) > 2 * len(gradescope.REQUIREMENTS)
