@@ -1,5 +1,12 @@
 """Linear-blend skinning, 100k vertices x 4 influences x 60 joints.
 
+The library (``toon3d.skin.linear_blend_skin``) runs, for float32 on a CPU
+with AVX-512, its native kernel (``lib/toon3d/skin/lbs_kernel.cc``, an XLA
+custom call: sixteen vertices per instruction, the joint table read with
+register permutes), else its pure-JAX version. Measured one pose per call,
+and per pose when eight poses are skinned in one ``jax.vmap`` call (the
+kernel takes the batch itself, and the fixed cost of a call is shared).
+
 Peers, measured in the same run:
 - a plain NumPy einsum version (gather the 4 matrices of every vertex, blend, apply);
 - the memory-bandwidth bound: the bytes skinning must read and write (points,
@@ -9,16 +16,30 @@ Peers, measured in the same run:
   library runs on two: a two-thread copy in C of the same set, each half in
   its own core's L2, measured about 70 GB/s here (a 0.08 ms bound), while
   from DRAM two threads gain little (about 26 against 22 GB/s);
-- the previous library version, whose look-ups XLA clamps into range;
+- the library's pure-JAX version (``native=False``), and the earlier JAX
+  layouts below, all of which XLA compiles to scalar look-ups;
+- the previous pure-JAX version, whose look-ups XLA clamps into range;
 - other JAX layouts of the same sum: each influence's point moved and then
   blended (the book's order); whole rows gathered from a ``(J, 12)`` table
   with ``jnp.take`` and contracted with ``einsum``; and look-ups that LLVM
   vectorises (``lax.gather`` with no index handling at all);
-- two diagnostics that split the library's time: its 48 table look-ups per
-  vertex alone (4 influences x 12 matrix entries, summed, no arithmetic),
-  and one streaming pass over the same inputs and output with no look-ups.
+- two diagnostics that split the pure-JAX version's time: its 48 table
+  look-ups per vertex alone (4 influences x 12 matrix entries, summed, no
+  arithmetic), and one streaming pass over the same inputs and output with
+  no look-ups (XLA's own floor for a pass of this size).
 
-What XLA makes of it (``jax.jit(skin.linear_blend_skin).lower(...).compile()
+Where the kernel's time goes (measured with the kernel's loop alone in C++
+and with probes in the custom call): about 4.4 ns a vertex on one core
+(the permutes, two per look-up for 33-64 joints, run on one port), so about
+0.22 ms for 100k vertices on two cores; pool threads join late (tens of
+microseconds), and a call through JAX costs about 20 us. An XLA pass with no
+look-ups at all takes about as long on this size (the streaming diagnostic).
+
+The rest of this note is how the pure-JAX version got where it is, and why
+it could not get closer to the bound.
+
+What XLA makes of the pure-JAX version (``jax.jit(partial(skin.linear_blend_skin,
+native=False)).lower(...).compile()
 .as_text()``; object code with ``XLA_FLAGS=--xla_dump_to=DIR``): the small
 padded table, then one loop fusion over the vertices, split into 2 workgroups
 that XLA's thread pool runs on both cores (the timings here halve or not
@@ -81,6 +102,7 @@ import numpy as np
 from benchmarks.timing import copy_bandwidth, cores_used, interleaved_medians, median_of
 
 V, K, J = 100_000, 4, 60
+POSES = 8          # poses per call in the batched measurement
 
 
 def _rig(seed=0):
@@ -197,6 +219,7 @@ def main():
     import jax.numpy as jnp
 
     from toon3d import skin
+    from toon3d.skin import native
 
     points, joints, weights, mats = _rig()
     want = numpy_lbs(points, joints, weights, mats)
@@ -205,11 +228,18 @@ def main():
     args = [jnp.asarray(a) for a in (points, joints, weights, mats)]
     got = np.asarray(f(*args))
     err = np.abs(got - want).max()
-    assert err < 1e-4, f"JAX and NumPy disagree by {err}"
+    assert err < 1e-4, f"the library and NumPy disagree by {err}"
+    poses = jnp.asarray(np.stack([mats] + [_rig(seed)[3] for seed in range(1, POSES)]))
+    batched = jax.jit(jax.vmap(skin.linear_blend_skin, (None, None, None, 0)))
+    got = np.asarray(batched(*args[:3], poses))
+    assert np.abs(got[0] - want).max() < 1e-4
 
     t_np = median_of(lambda: numpy_lbs(points, joints, weights, mats), repeats=5, warmup=1)
-    compiled = {"library": f}
-    for name, fn, check in (("previous: clamped look-ups", clamped_lookups, True),
+    compiled = {"library": f,
+                f"library, {POSES} poses per call": lambda *a: batched(*a[:3], poses)}
+    for name, fn, check in (("pure-JAX version (native=False)",
+                             lambda *a: skin.linear_blend_skin(*a, native=False), True),
+                            ("previous: clamped look-ups", clamped_lookups, True),
                             ("apply, then blend", apply_then_blend, True),
                             ("jnp.take rows + einsum", take_rows, True),
                             ("vectorised look-ups", vectorised_lookups, True),
@@ -223,10 +253,11 @@ def main():
     # The machine is shared, so its load changes within a run: time the JAX
     # versions round-robin so that every one sees the same conditions.
     others = interleaved_medians({k: (lambda g=g: g(*args).block_until_ready())
-                                        for k, g in compiled.items()})
-    t_jax = others.pop("library")
+                                  for k, g in compiled.items()})
+    t_lib = others.pop("library")
+    t_pose = others.pop(f"library, {POSES} poses per call") / POSES
+    t_jax = others["pure-JAX version (native=False)"]
     cores = cores_used(lambda: f(*args).block_until_ready())
-    fusions = f.lower(*args).compile().as_text().split("ENTRY", 1)[1].count(" fusion(")
 
     moved = (points.nbytes + joints.nbytes + weights.nbytes + mats.nbytes
              + want.astype(np.float32).nbytes)
@@ -235,27 +266,32 @@ def main():
     bound_same = moved / bw_same
     bound_dram = moved / bw_dram
 
-    print(f"LBS {V} vertices x {K} influences x {J} joints, float32, max |JAX - NumPy| = {err:.1e}")
-    print(f"  JAX jit                 {t_jax * 1e3:8.2f} ms   (on {cores:.1f} of "
+    print(f"LBS {V} vertices x {K} influences x {J} joints, float32, max |library - NumPy| = "
+          f"{err:.1e}")
+    print(f"  native kernel: {native.status()}")
+    print(f"  library, one pose per call    {t_lib * 1e3:8.2f} ms   (on {cores:.1f} of "
           f"{os.cpu_count()} cores: CPU time / wall time)")
-    print(f"  NumPy einsum            {t_np * 1e3:8.2f} ms   -> JAX is {t_np / t_jax:5.1f}x faster")
+    print(f"  library, per pose of {POSES} a call {t_pose * 1e3:8.2f} ms   (jax.vmap over the poses)")
+    print(f"  NumPy einsum                  {t_np * 1e3:8.2f} ms   -> the library is "
+          f"{t_np / t_lib:5.1f}x faster (goal >= 2x)")
     for name, t in others.items():
-        print(f"  {name:<29} {t * 1e3:8.2f} ms   ({t / t_jax:4.2f}x the library's time)")
-    padded = 1 << (J - 1).bit_length()
-    print(f"  XLA: {fusions} fusions in the compiled library function (the padded (12, {padded}) "
-          f"table, then one loop over the vertices with every look-up fused in)")
+        print(f"  {name:<35} {t * 1e3:8.2f} ms   ({t / t_lib:4.2f}x the library's time)")
     print(f"  bytes skinning must move: {moved / 1e6:.1f} MB (points, joint indices, weights, "
           f"matrices in; positions out)")
-    print(f"  copy bandwidth, same-size set  {bw_same / 1e9:6.1f} GB/s -> bound {bound_same * 1e3:6.2f} ms, "
-          f"JAX at {t_jax / bound_same:4.1f}x the bound")
-    print(f"  copy bandwidth, 256 MiB (DRAM) {bw_dram / 1e9:6.1f} GB/s -> bound {bound_dram * 1e3:6.2f} ms, "
-          f"JAX at {t_jax / bound_dram:4.1f}x the bound")
-    print(f"  what limits it: the look-ups alone take {others['look-ups alone (diagnostic)'] / t_jax:.0%} "
-          f"of the time ({others['look-ups alone (diagnostic)'] / (V * K * 12) * 1e9:.2f} ns per look-up), "
-          f"a pass with none {others['streaming alone (diagnostic)'] / bound_same:.1f}x the bound")
-    return dict(jax_ms=t_jax * 1e3, numpy_ms=t_np * 1e3, speedup=t_np / t_jax,
-                bound_ratio=t_jax / bound_same, bound_ratio_dram=t_jax / bound_dram, cores=cores,
-                **{k: v * 1e3 for k, v in others.items()})
+    for label, bw, bound in (("same-size set ", bw_same, bound_same),
+                             ("256 MiB (DRAM)", bw_dram, bound_dram)):
+        print(f"  copy bandwidth, {label} {bw / 1e9:6.1f} GB/s -> bound {bound * 1e3:6.2f} ms: "
+              f"library at {t_lib / bound:4.1f}x (per pose of {POSES}: {t_pose / bound:4.1f}x, "
+              f"pure JAX: {t_jax / bound:4.1f}x; goal within 2x)")
+    print(f"  what limits the pure-JAX version: its look-ups alone take "
+          f"{others['look-ups alone (diagnostic)'] / t_jax:.0%} of its time "
+          f"({others['look-ups alone (diagnostic)'] / (V * K * 12) * 1e9:.2f} ns per look-up); "
+          f"a JAX pass with no look-ups is {others['streaming alone (diagnostic)'] / bound_same:.1f}x "
+          f"the bound")
+    return dict(library_ms=t_lib * 1e3, per_pose_ms=t_pose * 1e3, numpy_ms=t_np * 1e3,
+                speedup=t_np / t_lib, bound_ratio=t_lib / bound_same,
+                bound_ratio_per_pose=t_pose / bound_same, bound_ratio_dram=t_lib / bound_dram,
+                cores=cores, native=native.available(), **{k: v * 1e3 for k, v in others.items()})
 
 
 if __name__ == "__main__":

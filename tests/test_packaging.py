@@ -58,7 +58,7 @@ def test_binder_config():
     post = (binder / "postBuild").read_text()
     assert "pip install" in post and "--no-deps" in post
     apt = (binder / "apt.txt").read_text().split()
-    assert {"libgl1", "libegl1"} <= set(apt)
+    assert {"libgl1", "libegl1", "g++"} <= set(apt)
     assert (binder / "runtime.txt").read_text().startswith("python-3.11")
 
 
@@ -71,6 +71,7 @@ def test_wheel_carries_the_manifest_and_the_command(tmp_path):
         names = set(z.namelist())
         assert "toon3d/book.toml" in names
         assert "toon3d/quat.py" in names
+        assert "toon3d/skin/lbs_kernel.cc" in names    # toon3d.skin.native builds it
         entry = next(n for n in names if n.endswith("entry_points.txt"))
         assert "toon3d = toon3d.cli:main" in z.read(entry).decode()
         assert z.read("toon3d/book.toml") == (ROOT / "book.toml").read_bytes()

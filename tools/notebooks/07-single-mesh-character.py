@@ -25,6 +25,9 @@
 # ## Setup
 
 # %%
+import functools
+import time
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -203,6 +206,27 @@ print("d height / d shoulder_z:", g[2], " central difference:", (height(e) - hei
 jac = jax.jacfwd(lambda w: skin.linear_blend_skin(hero.points, hero.joints, w, S)[i])(hero.weights)
 alone = [transform.apply(S[j], hero.points[i]) for j in hero.joints[i]]
 print(jac[:, i, :].T, "\n", np.stack(alone))
+
+# %% [markdown]
+# **How fast?** For float32 on a CPU with AVX-512, `linear_blend_skin` runs a small native kernel
+# that skins sixteen points per vector instruction (compiled the first time it is needed); elsewhere,
+# and for every derivative, it runs the pure-JAX sum. A 100 000-point mesh with four influences a point:
+
+# %%
+rng = np.random.default_rng(7)
+n = 100_000
+big = [jnp.asarray(a) for a in (rng.normal(size=(n, 3)).astype(np.float32),
+                                 rng.integers(0, skel.n_joints, (n, 4)).astype(np.int32),
+                                 np.full((n, 4), 0.25, np.float32), np.asarray(S, np.float32))]
+print("native kernel:", skin.native.status())
+for native in (True, False) if skin.native.available() else (False,):
+    f = jax.jit(functools.partial(skin.linear_blend_skin, native=native))
+    f(*big).block_until_ready()
+    start = time.perf_counter()
+    for _ in range(20):
+        out = f(*big).block_until_ready()
+    print(f"native={native}: {(time.perf_counter() - start) / 20 * 1e3:.2f} ms")
+assert np.allclose(out, skin.linear_blend_skin(*big), atol=1e-4)
 
 # %% [markdown]
 # ## 5. The candy wrapper, and dual quaternions

@@ -28,6 +28,7 @@ import jax.numpy as jnp
 
 from toon3d import quat
 from toon3d._checks import as_float, trailing
+from toon3d.skin import native as _native
 
 
 def _influences(joints, weights):
@@ -69,18 +70,16 @@ def blend_matrices(joints, weights, skin_matrices):
     return jnp.einsum("vk,vkij->vij", weights, m[joints])
 
 
-def linear_blend_skin(points, joints, weights, skin_matrices):
+def linear_blend_skin(points, joints, weights, skin_matrices, *, native=None):
     """Linear-blend skinning of every point (7.3).
 
-    Computed as structure-of-arrays: the 12 entries of every joint's 3x4
-    matrix form a small ``(12, J)`` table; for each influence, each entry is
-    gathered per point and accumulated with its weight, and the blended
-    matrix is applied entry by entry. Everything is elementwise over points,
-    so XLA fuses it into one pass over the data (see ``benchmarks/bench_skin.py``:
-    several times faster than gathering ``(V, K, 3, 4)`` matrices and
-    contracting them). The table is padded to a power-of-two number of
-    joints and the indices are masked to it, which changes no in-range
-    index but lets the compiler see that none is out of range.
+    Two implementations of the same sum. For float32 input on the CPU it
+    runs toon3d's native kernel (:mod:`toon3d.skin.native`, AVX-512, built
+    on first use) when that is available: about 3x faster than XLA's code,
+    which turns the table look-ups into scalar loads. Otherwise, and for
+    every derivative, it runs the pure-JAX version below. ``native=False``
+    asks for the JAX version, ``native=True`` for the kernel (an error if it
+    cannot be built; :func:`toon3d.skin.native.status` says why).
 
     Args:
       points: ``(V, 3)`` bind pose. joints: ``(V, K)`` int, each in ``[0, J)``.
@@ -107,12 +106,54 @@ def linear_blend_skin(points, joints, weights, skin_matrices):
             int(joints.min()) < 0 or int(joints.max()) >= n_joints):
         raise ValueError(f"joint indices must be in [0, {n_joints}); "
                          f"got {int(joints.min())}..{int(joints.max())}")
+    if native is None:
+        native = _native_suits(p, joints, weights, m) and _native.available()
+    elif native and not _native_suits(p, joints, weights, m):
+        raise ValueError(f"the native kernel takes float32 points, weights and matrices, "
+                         f"1 to {_native.MAX_INFLUENCES} influences, on the CPU; got "
+                         f"{p.dtype}, {weights.dtype}, {m.dtype}, K = {joints.shape[1]}, "
+                         f"backend {jax.default_backend()}")
+    if native:
+        return _skin_native(p, joints.astype(jnp.int32), weights, m)
+    return _skin_jax(p, joints, weights, m)
+
+
+def _native_suits(p, joints, weights, m):
+    return (p.dtype == weights.dtype == m.dtype == jnp.float32
+            and 1 <= joints.shape[1] <= _native.MAX_INFLUENCES
+            and jax.default_backend() == "cpu")
+
+
+@jax.custom_jvp
+def _skin_native(p, joints, weights, m):
+    return _native.skin(p, joints, weights, m)
+
+
+@_skin_native.defjvp
+def _skin_native_jvp(primals, tangents):
+    """Derivatives from the JAX version (the sum is linear in each argument)."""
+    p, joints, weights, m = primals
+    dp, _, dw, dm = tangents
+    _, dout = jax.jvp(lambda p, w, m: _skin_jax(p, joints, w, m), (p, weights, m), (dp, dw, dm))
+    return _skin_native(p, joints, weights, m), dout
+
+
+def _skin_jax(p, joints, weights, m):
+    """The pure-JAX sum, as structure-of-arrays: the 12 entries of every
+    joint's 3x4 matrix form a small ``(12, J)`` table; for each influence,
+    each entry is gathered per point and accumulated with its weight, and
+    the blended matrix is applied entry by entry. Everything is elementwise
+    over points, so XLA fuses it into one pass over the data (several times
+    faster than gathering ``(V, K, 3, 4)`` matrices and contracting them,
+    ``benchmarks/bench_skin.py``)."""
+    n_joints = m.shape[0]
     # XLA's gather clamps every look-up into range (and jnp indexing wraps
     # negative ones): a few integer instructions per look-up, about a fifth
     # of the time. With the table padded to `size` = 2^n rows and the indices
     # masked by `size - 1`, LLVM can prove they are already in range and
     # drops both. Masking changes no index checked above (or promised by a
-    # traced caller), and the padding rows are never read.
+    # traced caller), and the padding rows are never read. The native kernel
+    # masks the same way.
     size = 1 << max(n_joints - 1, 0).bit_length()
     rows = jnp.pad(m[:, :3, :].reshape(n_joints, 12), [(0, size - n_joints), (0, 0)])
     table = rows.T

@@ -1,0 +1,187 @@
+"""toon3d.skin.native: the AVX-512 linear-blend-skinning kernel, against the
+pure-JAX version and a NumPy oracle, through jit, vmap and grad; and how it
+says why it is not in use."""
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from toon3d import skin
+from toon3d.skin import native
+
+CAN_BUILD = ("avx512f" in Path("/proc/cpuinfo").read_text(errors="replace")
+             if Path("/proc/cpuinfo").exists() else False) and shutil.which("c++") is not None
+
+
+def _rig(n_vertices, k, n_joints, seed=0, batch=()):
+    rng = np.random.default_rng(seed)
+    p = rng.normal(size=(n_vertices, 3)).astype(np.float32)
+    j = rng.integers(0, n_joints, (n_vertices, k)).astype(np.int32)
+    w = rng.uniform(0.1, 1.0, (n_vertices, k)).astype(np.float32)
+    w /= w.sum(1, keepdims=True)
+    m = rng.normal(size=(*batch, n_joints, 4, 4)).astype(np.float32)
+    return p, j, w, m
+
+
+def _numpy_lbs(p, j, w, m):
+    hom = np.concatenate([p, np.ones((len(p), 1), p.dtype)], axis=1).astype(np.float64)
+    return np.einsum("vk,vkij,vj->vi", w.astype(np.float64), m.astype(np.float64)[j][:, :, :3, :],
+                     hom)
+
+
+def test_the_kernel_is_built_where_it_can_be():
+    """On an x86-64 CPU with AVX-512 and a C++ compiler (this machine, CI)
+    the kernel must be in use: a broken build must fail here, not fall back
+    to the slower path unnoticed."""
+    if not CAN_BUILD:
+        assert not native.available() and native.status()
+        return
+    assert native.available(), native.status()
+
+
+needs_kernel = pytest.mark.skipif(not CAN_BUILD, reason="needs x86-64 AVX-512 and c++")
+
+
+@needs_kernel
+@pytest.mark.parametrize("n_vertices", [0, 1, 15, 16, 17, 4095, 4097, 9000])
+@pytest.mark.parametrize("k,n_joints", [(1, 1), (4, 2), (4, 16), (3, 17), (4, 32), (2, 33),
+                                        (4, 60), (5, 64), (4, 65), (8, 300), (16, 7)])
+def test_kernel_matches_numpy_and_jax(n_vertices, k, n_joints):
+    """Every table size (one, two, four registers, hardware gathers), K = 4
+    and other K, vertex counts around the 16-lane blocks and 4096-vertex
+    chunks."""
+    p, j, w, m = _rig(n_vertices, k, n_joints, seed=n_vertices + 7 * k + n_joints)
+    got = np.asarray(skin.linear_blend_skin(p, j, w, m, native=True))
+    assert got.shape == (n_vertices, 3) and got.dtype == np.float32
+    np.testing.assert_allclose(got, _numpy_lbs(p, j, w, m), rtol=2e-5, atol=2e-5)
+    jax_version = np.asarray(skin.linear_blend_skin(p, j, w, m, native=False))
+    np.testing.assert_allclose(got, jax_version, rtol=1e-5, atol=1e-5)
+
+
+@needs_kernel
+def test_float32_input_uses_the_kernel_by_default(monkeypatch):
+    calls = []
+    real = native.skin
+    monkeypatch.setattr(native, "skin", lambda *a: calls.append(1) or real(*a))
+    p, j, w, m = _rig(100, 4, 10)
+    skin.linear_blend_skin(p, j, w, m)
+    assert calls
+    calls.clear()
+    skin.linear_blend_skin(p, j, w, m.astype(np.float64))    # float64: the JAX version
+    assert not calls
+
+
+@needs_kernel
+def test_traced_out_of_range_indices_are_masked_as_the_jax_version_masks_them():
+    """Under jit the range check cannot run; both versions then read
+    ``index & (size - 1)`` of the zero-padded power-of-two table."""
+    p, j, w, m = _rig(300, 4, 20)
+    j = j.copy()
+    j[::7, 1] = 45          # & 31 = 13, a real joint
+    j[::11, 2] = 27         # a padding row: zero
+    j[::13, 0] = -3         # & 31 = 29, padding
+    f = jax.jit(skin.linear_blend_skin, static_argnames="native")
+    np.testing.assert_allclose(f(p, j, w, m, native=True), f(p, j, w, m, native=False),
+                               rtol=1e-5, atol=1e-5)
+
+
+@needs_kernel
+def test_vmap_over_poses_points_and_both():
+    p, j, w, m = _rig(1000, 4, 40, batch=(5,))
+    want = np.stack([_numpy_lbs(p, j, w, mi) for mi in m])
+    lbs = lambda p, m: skin.linear_blend_skin(p, j, w, m, native=True)  # noqa: E731
+    np.testing.assert_allclose(jax.vmap(lbs, (None, 0))(p, m), want, rtol=2e-5, atol=2e-5)
+    ps = np.stack([p, 2 * p, -p])
+    np.testing.assert_allclose(jax.vmap(lbs, (0, None))(ps, m[0]),
+                               np.stack([_numpy_lbs(pi, j, w, m[0]) for pi in ps]),
+                               rtol=2e-5, atol=2e-5)
+    nested = jax.jit(jax.vmap(jax.vmap(lbs, (None, 0)), (0, None)))(ps, m)
+    assert nested.shape == (3, 5, 1000, 3)
+    for a in range(3):
+        for b in range(5):
+            np.testing.assert_allclose(nested[a, b], _numpy_lbs(ps[a], j, w, m[b]),
+                                       rtol=2e-5, atol=2e-5)
+
+
+@needs_kernel
+def test_vmap_over_influences():
+    p, j, w, m = _rig(200, 4, 12)
+    js = np.stack([j, (j + 1) % 12])
+    ws = np.stack([w, w[:, ::-1]])
+    got = jax.vmap(lambda j, w: skin.linear_blend_skin(p, j, w, m, native=True))(js, ws)
+    for i in range(2):
+        np.testing.assert_allclose(got[i], _numpy_lbs(p, js[i], ws[i], m), rtol=2e-5, atol=2e-5)
+
+
+@needs_kernel
+def test_gradients_are_the_jax_versions():
+    p, j, w, m = _rig(500, 4, 30)
+    target = np.random.default_rng(1).normal(size=(500, 3)).astype(np.float32)
+
+    def loss(native_flag):
+        return lambda p, w, m: jnp.sum(
+            (skin.linear_blend_skin(p, j, w, m, native=native_flag) - target) ** 2)
+
+    got = jax.grad(loss(True), argnums=(0, 1, 2))(p, w, m)
+    want = jax.grad(loss(False), argnums=(0, 1, 2))(p, w, m)
+    for g, h in zip(got, want):
+        np.testing.assert_allclose(g, h, rtol=1e-4, atol=1e-4)
+    fwd = jax.jacfwd(lambda m: skin.linear_blend_skin(p[:20], j[:20], w[:20], m, native=True))(m)
+    rev = jax.jacrev(lambda m: skin.linear_blend_skin(p[:20], j[:20], w[:20], m, native=False))(m)
+    np.testing.assert_allclose(fwd, rev, rtol=1e-5, atol=1e-5)
+
+
+@needs_kernel
+def test_kernel_refuses_what_it_cannot_do():
+    p, j, w, m = _rig(10, 4, 5)
+    with pytest.raises(ValueError, match="native kernel takes float32.*float64"):
+        skin.linear_blend_skin(p.astype(np.float64), j, w, m, native=True)
+    with pytest.raises(ValueError, match="1 to 16 influences.*K = 17"):
+        skin.linear_blend_skin(p, np.zeros((10, 17), np.int32), np.ones((10, 17), np.float32), m,
+                               native=True)
+    # Called directly with shapes that disagree, the kernel itself says so.
+    with pytest.raises(Exception, match="expected points \\(V, 3\\), joints and weights"):
+        jax.block_until_ready(native.skin(jnp.asarray(p), jnp.asarray(j[:5]), jnp.asarray(w[:5]),
+                                          jnp.asarray(m)))
+
+
+def _status_in_subprocess(tmp_path, **env):
+    code = ("from toon3d.skin import native; import sys; "
+            "print(native.available()); print(native.status())")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env={**os.environ, "TOON3D_CACHE": str(tmp_path), **env}, timeout=300)
+    assert out.returncode == 0, out.stderr
+    ok, status = out.stdout.split("\n", 1)
+    return ok == "True", status.strip()
+
+
+def test_turned_off_by_the_environment(tmp_path):
+    ok, status = _status_in_subprocess(tmp_path, TOON3D_NATIVE="0")
+    assert not ok and "TOON3D_NATIVE=0" in status
+
+
+@needs_kernel
+def test_a_failing_compiler_is_reported_and_the_jax_version_used(tmp_path):
+    ok, status = _status_in_subprocess(tmp_path, CXX="false")
+    assert not ok and "could not build or load lbs_kernel.cc" in status and "false" in status
+    ok, status = _status_in_subprocess(tmp_path, CXX="no-such-compiler-here")
+    assert not ok and "no C++ compiler" in status
+
+
+@needs_kernel
+def test_built_once_into_the_cache(tmp_path):
+    ok, status = _status_in_subprocess(tmp_path)
+    assert ok and status.startswith("compiled ")
+    built = list(tmp_path.glob("lbs_kernel-*.so"))
+    assert len(built) == 1
+    stamp = built[0].stat().st_mtime_ns
+    ok, _ = _status_in_subprocess(tmp_path)
+    assert ok and built[0].stat().st_mtime_ns == stamp
+    assert not [f for f in tmp_path.iterdir() if f.suffix != ".so" or f not in built]
