@@ -178,7 +178,7 @@ def test_a_failing_compiler_is_reported_and_the_jax_version_used(tmp_path):
 @needs_kernel
 def test_built_once_into_the_cache(tmp_path):
     ok, status = _status_in_subprocess(tmp_path)
-    assert ok and status.startswith("compiled ")
+    assert ok and status.startswith("in use: ") and str(tmp_path) in status
     built = list(tmp_path.glob("lbs_kernel-*.so"))
     assert len(built) == 1
     stamp = built[0].stat().st_mtime_ns

@@ -100,7 +100,7 @@ def _load() -> tuple[bool, str]:
                                     platform="cpu")
     except (OSError, RuntimeError, subprocess.TimeoutExpired) as e:
         return False, f"could not build or load {SOURCE.name}: {e}"
-    return True, f"compiled {lib_path}"
+    return True, f"in use: {lib_path}"
 
 
 def available() -> bool:
