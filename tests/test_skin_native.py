@@ -185,3 +185,13 @@ def test_built_once_into_the_cache(tmp_path):
     ok, _ = _status_in_subprocess(tmp_path)
     assert ok and built[0].stat().st_mtime_ns == stamp
     assert not [f for f in tmp_path.iterdir() if f.suffix != ".so" or f not in built]
+
+
+def test_without_the_kernel_the_jax_version_runs_and_asking_for_it_says_why(monkeypatch):
+    """As on a CPU without AVX-512 (monkeypatched: this machine has it)."""
+    monkeypatch.setattr(native, "_load", lambda: (False, "this CPU has no AVX-512F"))
+    p, j, w, m = _rig(50, 4, 9)
+    np.testing.assert_allclose(skin.linear_blend_skin(p, j, w, m), _numpy_lbs(p, j, w, m),
+                               rtol=2e-5, atol=2e-5)
+    with pytest.raises(RuntimeError, match="not available: this CPU has no AVX-512F"):
+        skin.linear_blend_skin(p, j, w, m, native=True)
