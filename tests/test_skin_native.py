@@ -195,3 +195,21 @@ def test_without_the_kernel_the_jax_version_runs_and_asking_for_it_says_why(monk
                                rtol=2e-5, atol=2e-5)
     with pytest.raises(RuntimeError, match="not available: this CPU has no AVX-512F"):
         skin.linear_blend_skin(p, j, w, m, native=True)
+
+
+@needs_kernel
+def test_an_unwritable_cache_falls_back_to_a_private_temporary_folder(tmp_path):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a folder")
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    ok, status = _status_in_subprocess(blocker / "cache", TMPDIR=str(tmp))
+    assert ok and f"toon3d-cache-{os.getuid()}" in status, status
+    (folder,) = tmp.iterdir()
+    assert folder.stat().st_mode & 0o777 == 0o700
+    # Somebody else's (or a world-writable) folder there is refused.
+    folder.chmod(0o777)
+    for so in folder.iterdir():
+        so.unlink()
+    ok, status = _status_in_subprocess(blocker / "cache", TMPDIR=str(tmp))
+    assert not ok and "is not a private folder of this user" in status

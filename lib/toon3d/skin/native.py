@@ -10,8 +10,9 @@ derivatives always come from the pure-JAX one.
 
 It is built with the C++ compiler (``$CXX``, else ``c++``) for this machine's
 CPU (``-march=native``), against the XLA FFI headers that ship with jaxlib,
-into ``$TOON3D_CACHE`` (else ``~/.cache/toon3d``), keyed by the source, the
-compiler, jaxlib and the CPU, so it is compiled once per machine. Where it
+into ``$TOON3D_CACHE`` (else ``~/.cache/toon3d``; if that cannot be written,
+a private temporary folder), keyed by the source, the compiler, jaxlib and
+the CPU, so it is compiled once per machine. Where it
 cannot be (no compiler, no AVX-512, an unwritable cache),
 :func:`available` is False and :func:`status` says why. ``TOON3D_NATIVE=0``
 turns it off.
@@ -25,6 +26,7 @@ import hashlib
 import os
 import platform
 import shutil
+import stat
 import subprocess
 import tempfile
 from pathlib import Path
@@ -37,6 +39,17 @@ _FLAGS = ["-O3", "-march=native", "-std=c++17", "-shared", "-fPIC", "-w"]
 
 def cache_dir() -> Path:
     return Path(os.environ.get("TOON3D_CACHE") or Path.home() / ".cache" / "toon3d")
+
+
+def _private_temp_dir() -> Path:
+    """``$TMPDIR/toon3d-cache-<uid>``, refused unless this user owns it and
+    nobody else can write to it (a shared /tmp must not hand us a library)."""
+    folder = Path(tempfile.gettempdir()) / f"toon3d-cache-{os.getuid()}"
+    folder.mkdir(mode=0o700, exist_ok=True)
+    st = folder.lstat()
+    if not stat.S_ISDIR(st.st_mode) or st.st_uid != os.getuid() or st.st_mode & 0o022:
+        raise PermissionError(f"{folder} is not a private folder of this user")
+    return folder
 
 
 def _cpu_signature() -> str:
@@ -91,10 +104,18 @@ def _load() -> tuple[bool, str]:
                  " ".join(_FLAGS).encode(), _cpu_signature().encode()):
         key.update(part)
         key.update(b"\0")
-    lib_path = cache_dir() / f"lbs_kernel-{key.hexdigest()[:16]}.so"
+    name = f"lbs_kernel-{key.hexdigest()[:16]}.so"
     try:
-        if not lib_path.exists():
-            _build(cxx, include, lib_path)
+        try:
+            lib_path = cache_dir() / name
+            if not lib_path.exists():
+                _build(cxx, include, lib_path)
+        except OSError:
+            # An unwritable cache (a read-only home on some JupyterHubs):
+            # a temporary folder that only this user can write.
+            lib_path = _private_temp_dir() / name
+            if not lib_path.exists():
+                _build(cxx, include, lib_path)
         lib = ctypes.cdll.LoadLibrary(str(lib_path))
         jax.ffi.register_ffi_target(TARGET, jax.ffi.pycapsule(lib.Toon3dLinearBlendSkin),
                                     platform="cpu")
