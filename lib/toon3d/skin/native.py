@@ -66,14 +66,31 @@ def _compiler_version(cxx: str) -> str:
                           timeout=60).stdout
 
 
-def _build(cxx: str, include: str, out: Path) -> None:
-    """Compile to a temporary file beside ``out``, then rename (several
-    processes may build at once; each sees a whole library or none)."""
+def _library_name(cxx: str) -> str:
+    """The built library's file name: a hash of everything that goes into it."""
+    import jaxlib
+
+    key = hashlib.sha256()
+    for part in (SOURCE.read_bytes(), _compiler_version(cxx).encode(), jaxlib.__version__.encode(),
+                 " ".join(_FLAGS).encode(), _cpu_signature().encode()):
+        key.update(part)
+        key.update(b"\0")
+    return f"lbs_kernel-{key.hexdigest()[:16]}.so"
+
+
+def _built(out: Path, cxx: str) -> Path:
+    """``out``, compiled first if it is not there: to a temporary file beside
+    it, then renamed (several processes may build at once; each sees a whole
+    library or none)."""
+    if out.exists():
+        return out
+    import jax
+
     out.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(suffix=".so", dir=out.parent)
     os.close(fd)
     try:
-        done = subprocess.run([cxx, *_FLAGS, "-I", include, str(SOURCE), "-o", tmp],
+        done = subprocess.run([cxx, *_FLAGS, "-I", jax.ffi.include_dir(), str(SOURCE), "-o", tmp],
                               capture_output=True, text=True, timeout=600)
         if done.returncode:
             raise RuntimeError(f"{cxx} failed:\n{done.stderr.strip()[-2000:]}")
@@ -81,6 +98,7 @@ def _build(cxx: str, include: str, out: Path) -> None:
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
+    return out
 
 
 @functools.cache
@@ -96,26 +114,15 @@ def _load() -> tuple[bool, str]:
     if shutil.which(cxx) is None:
         return False, f"no C++ compiler ({cxx!r} not found)"
     import jax
-    import jaxlib
 
-    include = jax.ffi.include_dir()
-    key = hashlib.sha256()
-    for part in (SOURCE.read_bytes(), _compiler_version(cxx).encode(), jaxlib.__version__.encode(),
-                 " ".join(_FLAGS).encode(), _cpu_signature().encode()):
-        key.update(part)
-        key.update(b"\0")
-    name = f"lbs_kernel-{key.hexdigest()[:16]}.so"
     try:
+        name = _library_name(cxx)
         try:
-            lib_path = cache_dir() / name
-            if not lib_path.exists():
-                _build(cxx, include, lib_path)
+            lib_path = _built(cache_dir() / name, cxx)
         except OSError:
             # An unwritable cache (a read-only home on some JupyterHubs):
             # a temporary folder that only this user can write.
-            lib_path = _private_temp_dir() / name
-            if not lib_path.exists():
-                _build(cxx, include, lib_path)
+            lib_path = _built(_private_temp_dir() / name, cxx)
         lib = ctypes.cdll.LoadLibrary(str(lib_path))
         jax.ffi.register_ffi_target(TARGET, jax.ffi.pycapsule(lib.Toon3dLinearBlendSkin),
                                     platform="cpu")
