@@ -16,8 +16,7 @@ Peers, measured in the same run:
   library runs on two: a two-thread copy in C of the same set, each half in
   its own core's L2, measured about 70 GB/s here (a 0.08 ms bound), while
   from DRAM two threads gain little (about 26 against 22 GB/s);
-- the library's pure-JAX version (``native=False``), and the earlier JAX
-  layouts below, all of which XLA compiles to scalar look-ups;
+- the library's pure-JAX version (``native=False``);
 - the previous pure-JAX version, whose look-ups XLA clamps into range;
 - other JAX layouts of the same sum: each influence's point moved and then
   blended (the book's order); whole rows gathered from a ``(J, 12)`` table
